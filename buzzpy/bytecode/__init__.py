@@ -1,0 +1,1 @@
+"""Buzz bytecode: the instruction table, the .bo/.bdb files and the .basm text."""

@@ -1,0 +1,1 @@
+"""The Buzz compiler: source -> Lark tree -> AST -> Assembly (-> bytecode)."""
