@@ -1,0 +1,1 @@
+"""The ``buzzpy`` command line: one module per command, imported only when used."""

@@ -1,0 +1,53 @@
+"""``buzzpy exec X.bzz|X.bo``: the reference bzzrun's protocol (DECISIONS §1).
+
+Robot id 1, top-level code only; ``X.bo: execution terminated correctly`` and a
+blank line on stdout (exit 0), or ``X.bo: execution terminated abnormally at
+SRC:LINE:COL : MESSAGE`` and a blank line on stderr (exit 1).
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+from buzzpy.cli.common import ByteWriter, report, strip_ext
+from buzzpy.errors import BuzzError, BuzzRuntimeError
+
+
+def add_arguments(p) -> None:
+    p.add_argument("file", help="a .bzz script (compiled in memory) or .bo bytecode (with its .bdb)")
+    p.add_argument("--robot-id", type=int, default=1, help="the robot id (default 1, as bzzrun)")
+    p.add_argument("--max-instructions", type=int, default=None,
+                   help="stop a call after this many instructions (default 100 million)")
+
+
+def describe_error(vm, err: BuzzRuntimeError) -> str:
+    span = err.span or vm.location(err.offset)
+    where = f"{span.file}:{span.line}:{span.col}" if span else f"bytecode offset {err.offset}"
+    return f"{where} : {err.message}"
+
+
+def run(args) -> int:
+    from buzzpy.vm.api import VM
+    path = args.file
+    name = strip_ext(path, ".bzz") + ".bo" if not path.endswith(".bo") else path
+    out = ByteWriter(sys.stdout)
+    vm_args = {"robot_id": args.robot_id, "output": out.line, "allow_io": True}
+    if args.max_instructions:
+        vm_args["max_instructions"] = args.max_instructions
+    vm = VM(**vm_args)
+    try:
+        if not os.path.exists(path):
+            print(f"buzzpy exec: cannot open '{path}': no such file", file=sys.stderr)
+            return 1
+        vm.load_file(path)
+        vm.run_script()
+    except BuzzRuntimeError as err:
+        out.flush()
+        sys.stderr.write(f"{name}: execution terminated abnormally at {describe_error(vm, err)}\n\n")
+        return 1
+    except BuzzError as err:
+        out.flush()
+        return report(err)
+    out.write(f"{name}: execution terminated correctly\n\n")
+    out.flush()
+    return 0

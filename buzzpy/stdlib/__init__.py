@@ -1,0 +1,1 @@
+"""Buzz's built-in globals (REFERENCE §8) and the bundled Buzz libraries (bzz/)."""

@@ -1,0 +1,48 @@
+"""The six Buzz message types, as Python objects (REFERENCE §13.1)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+BROADCAST, SWARM_LIST, VSTIG_PUT, VSTIG_QUERY, SWARM_JOIN, SWARM_LEAVE = range(6)
+TYPE_NAMES = ["broadcast", "swarm_list", "vstig_put", "vstig_query", "swarm_join", "swarm_leave"]
+
+
+@dataclass(slots=True)
+class Broadcast:
+    topic: str
+    value: Any
+    kind: int = BROADCAST
+
+
+@dataclass(slots=True)
+class SwarmList:
+    swarm_ids: list[int]
+    kind: int = SWARM_LIST
+
+
+@dataclass(slots=True)
+class VstigEntryMessage:
+    """A PUT or QUERY: a stigmergy entry (data, Lamport timestamp, writer)."""
+
+    kind: int
+    vstig_id: int
+    key: Any
+    data: Any
+    timestamp: int
+    robot: int
+
+
+@dataclass(slots=True)
+class SwarmJoin:
+    swarm_id: int
+    kind: int = SWARM_JOIN
+
+
+@dataclass(slots=True)
+class SwarmLeave:
+    swarm_id: int
+    kind: int = SWARM_LEAVE
+
+
+Message = Broadcast | SwarmList | VstigEntryMessage | SwarmJoin | SwarmLeave

@@ -1,0 +1,268 @@
+"""The embedding API: the one way hosts (CLI, REPL, simulator, robots) drive a VM.
+
+A host makes a ``VM`` for a robot id, loads bytecode (or source, which imports
+the compiler), registers its own natives, runs the top-level code and then
+calls ``init``/``step``/``destroy``::
+
+    vm = VM(robot_id=3, output=print)
+    vm.load_source(open("hello.bzz").read(), "hello.bzz")
+    vm.register("set_wheels", lambda left, right: robot.drive(left, right))
+    vm.run_script()
+    vm.call("init")
+    for _ in range(100):
+        vm.set_global("light", sensor.read())
+        vm.call("step")
+    vm.call("destroy")
+
+Runtime errors raise ``BuzzRuntimeError`` with the Buzz file, line and column
+filled in (``err.span``) and leave the VM usable.
+"""
+from __future__ import annotations
+
+import sys
+from typing import Any, Callable, Iterable
+
+from buzzpy.errors import BuzzRuntimeError, Span
+from buzzpy.bytecode.program import Program
+from buzzpy.numeric import f32, i32
+from buzzpy.vm.interp import Decoded, execute
+from buzzpy.vm.strings import StringTable
+from buzzpy.vm.values import Closure, NativeClosure, Table, UserData, to_text
+
+NativeFn = Callable[["VM", list], Any]
+DEFAULT_BUDGET = 100_000_000
+
+
+def _print_line(text: str) -> None:
+    sys.stdout.write(text + "\n")
+
+
+class VM:
+    """One robot's Buzz virtual machine."""
+
+    def __init__(self, robot_id: int = 1, output: Callable[[str], None] | None = None,
+                 max_instructions: int = DEFAULT_BUDGET, allow_io: bool = False,
+                 libraries: Iterable[Callable[["VM"], None]] | None = None):
+        self.robot_id = robot_id
+        self.output = output or _print_line
+        self.max_instructions = max_instructions
+        self.allow_io = allow_io
+        self._libraries = libraries
+        self.globals: dict[str, Any] = {}
+        self.strings = StringTable()
+        self.natives: list[NativeFn] = []
+        self._native_ids: dict[Any, int] = {}
+        self.frames: list = []
+        self.swarmstack: list[int] = []
+        self.top_locals: list = [None]
+        self.decoded: Decoded | None = None
+        self.program: Program | None = None
+        self.in_prelude = False
+        self.done = False
+        self.error: BuzzRuntimeError | None = None
+        self.extensions: dict[str, Any] = {}  # per-robot state of libraries (swarm, stigmergy, io)
+
+    # ------------------------------------------------------------ loading
+    def load(self, program: Program) -> None:
+        """Load a program: register its strings, run the function prelude, then
+        register the standard library (which is why a user function named like a
+        built-in is overwritten by it, as in the reference)."""
+        self.program = program
+        for s in program.strings:
+            self.strings.register(s)
+        self.decoded = Decoded(program)
+        self.in_prelude = True
+        try:
+            self._execute(0, self.top_locals)
+        finally:
+            self.in_prelude = False
+        self._prelude_end = self._after_nop()
+        libraries = self._libraries
+        if libraries is None:
+            from buzzpy.stdlib.registry import DEFAULT_LIBRARIES
+            libraries = DEFAULT_LIBRARIES
+        for install in libraries:
+            install(self)
+
+    def _after_nop(self) -> int:
+        from buzzpy.bytecode.opcodes import Op
+        for i, (op, _) in enumerate(self.decoded.code):
+            if op == Op.NOP:
+                return i + 1
+        return len(self.decoded.code)
+
+    def load_bytecode(self, bo: bytes, bdb: bytes | None = None) -> None:
+        debug = Program.read_bdb(bdb) if bdb else {}
+        self.load(Program.from_bo(bo, debug))
+
+    def load_source(self, text: str, file: str = "<script>") -> None:
+        from buzzpy.compiler.driver import compile_source
+        self.load(compile_source(text, file))
+
+    def load_file(self, path: str) -> None:
+        """Load a ``.bzz`` (compiled in memory) or a ``.bo`` (with its ``.bdb`` if present)."""
+        if path.endswith(".bo"):
+            import os
+            with open(path, "rb") as f:
+                bo = f.read()
+            bdb_path = path[:-3] + ".bdb"
+            bdb = open(bdb_path, "rb").read() if os.path.exists(bdb_path) else None
+            self.load_bytecode(bo, bdb)
+        else:
+            from buzzpy.compiler.driver import compile_file
+            self.load(compile_file(path))
+
+    # ------------------------------------------------------------ running
+    def _execute(self, pc: int, lsyms: list) -> Any:
+        try:
+            return execute(self, pc, lsyms, self.max_instructions)
+        except BuzzRuntimeError as err:
+            self._attach_location(err)
+            self.error = err
+            raise
+
+    def _attach_location(self, err: BuzzRuntimeError) -> None:
+        if err.span is None and err.offset is not None and self.program is not None:
+            err.span = self.program.debug.get(err.offset)
+
+    def run_script(self) -> None:
+        """Run the top-level code to its end (``done``)."""
+        self.done = False
+        self.top_locals[:] = [None]
+        self._execute(self._prelude_end, self.top_locals)
+
+    def call(self, function: str | Closure | NativeClosure, *args: Any) -> Any:
+        """Call a Buzz function by global name (or a closure) with Python or Buzz values."""
+        if isinstance(function, str):
+            closure = self.globals.get(function)
+            if not isinstance(closure, (Closure, NativeClosure)):
+                raise BuzzRuntimeError("type mismatch", f"cannot find function '{function}()'")
+        else:
+            closure = function
+        return self.call_closure(closure, [self.to_buzz(a) for a in args])
+
+    def call_closure(self, closure: Closure | NativeClosure, args: list, swarm_id: int | None = None) -> Any:
+        """Call a closure with Buzz values; natives use this to call back into Buzz."""
+        if swarm_id is not None:
+            self.swarmstack.append(swarm_id)
+        try:
+            if type(closure) is NativeClosure:
+                return closure.fn(self, closure.actrec + list(args))
+            if type(closure) is not Closure:
+                from buzzpy.vm.values import type_name
+                raise BuzzRuntimeError("type mismatch", f"expected closure, got {type_name(closure)}")
+            target = self.decoded.index_of.get(closure.addr)
+            if target is None:
+                raise BuzzRuntimeError("pc out of range")
+            return self._execute(target, closure.actrec + list(args))
+        finally:
+            if swarm_id is not None:
+                self.swarmstack.pop()
+
+    def has_function(self, name: str) -> bool:
+        return isinstance(self.globals.get(name), (Closure, NativeClosure))
+
+    # ------------------------------------------------------------ natives
+    def function_id(self, fn: NativeFn) -> int:
+        """The registry index of a native, registering it once (the reference dedups by pointer)."""
+        fid = self._native_ids.get(fn)
+        if fid is None:
+            fid = self._native_ids[fn] = len(self.natives)
+            self.natives.append(fn)
+        return fid
+
+    def native_closure(self, fid: int) -> NativeClosure:
+        if not 0 <= fid < len(self.natives):
+            raise BuzzRuntimeError("function id out of range")
+        return NativeClosure(fid, self.natives[fid])
+
+    def native(self, fn: NativeFn) -> NativeClosure:
+        return self.native_closure(self.function_id(fn))
+
+    def register(self, name: str, fn: Callable[..., Any], raw: bool = False) -> None:
+        """Make a Python function callable from Buzz as the global ``name``.
+
+        By default ``fn`` receives the call's arguments converted to Python values
+        and its result is converted back; with ``raw=True`` it is a native
+        ``fn(vm, args)`` working on Buzz values directly.
+        """
+        if raw:
+            native = fn
+        else:
+            def native(vm: "VM", args: list, _fn=fn) -> Any:
+                return vm.to_buzz(_fn(*[vm.to_python(a) for a in args[1:]]))
+            native.__name__ = getattr(fn, "__name__", name)
+        self.strings.register(name)
+        self.globals[name] = self.native(native)
+
+    def table_of_natives(self, methods: Iterable[tuple[str, NativeFn]], table: Table | None = None) -> Table:
+        """A table of native methods, registering names and functions in order."""
+        table = table if table is not None else Table()
+        for name, fn in methods:
+            self.strings.register(name)
+            table.d[name] = self.native(fn).with_self(table)
+        return table
+
+    # ------------------------------------------------------------ values
+    def set_global(self, name: str, value: Any) -> None:
+        self.strings.register(name)
+        self.globals[name] = self.to_buzz(value)
+
+    def get_global(self, name: str) -> Any:
+        return self.globals.get(name)
+
+    def new_string(self, s: str) -> str:
+        """A string made at run time: registered so that it has an id, as in the reference."""
+        self.strings.id_of(s)
+        return s
+
+    def to_buzz(self, value: Any) -> Any:
+        """Convert a Python value: bool/int -> int32, float -> float32, dict/list -> table."""
+        if value is None or isinstance(value, (Table, Closure, NativeClosure, UserData)):
+            return value
+        if isinstance(value, bool):
+            return int(value)
+        if isinstance(value, int):
+            return i32(value)
+        if isinstance(value, float):
+            return f32(value)
+        if isinstance(value, str):
+            return self.new_string(value)
+        if isinstance(value, dict):
+            t = Table()
+            for k, v in value.items():
+                bv = self.to_buzz(v)
+                if bv is not None:
+                    t.d[self.to_buzz(k)] = bv
+            return t
+        if isinstance(value, (list, tuple)):
+            return self.to_buzz({i: v for i, v in enumerate(value)})
+        if callable(value):
+            def native(vm: "VM", args: list, _fn=value) -> Any:
+                return vm.to_buzz(_fn(*[vm.to_python(a) for a in args[1:]]))
+            return self.native(native)
+        return UserData(value)
+
+    def to_python(self, value: Any) -> Any:
+        """Convert a Buzz value: tables become dicts in Buzz iteration order."""
+        if isinstance(value, Table):
+            return {self.to_python(k): self.to_python(v) for k, v in self.table_items(value)}
+        if isinstance(value, UserData):
+            return value.value
+        return value
+
+    def table_items(self, table: Table) -> list[tuple]:
+        """A table's entries in the reference's iteration order."""
+        return table.items_in_order(self.strings.id_of)
+
+    def text(self, value: Any) -> str:
+        return to_text(value)
+
+    # ------------------------------------------------------------ errors
+    def location(self, offset: int | None) -> Span | None:
+        if offset is None or self.program is None:
+            return None
+        return self.program.debug.get(offset)
+
+    def traceback(self, err: BuzzRuntimeError) -> list[Span | None]:
+        return [self.location(off) for off in err.traceback]

@@ -1,0 +1,315 @@
+"""The dispatch loop: the only hot code in buzzpy.
+
+The program is decoded once (``decode_program``) into a list of ``(op, arg)``
+pairs indexed by instruction number, with jump targets already turned into
+instruction numbers. ``execute`` runs from an instruction until the frame it
+started in returns (or ``done``), keeping pc, the operand stack and the locals
+in Python locals. int/int arithmetic and comparisons are inlined; everything
+else goes to ``ops``. An error records the failing instruction and unwinds the
+frames this call pushed, so the VM stays usable.
+"""
+from __future__ import annotations
+
+from itertools import repeat
+from typing import Any
+
+from buzzpy.errors import BuzzRuntimeError
+from buzzpy.bytecode.disasm import decode
+from buzzpy.bytecode.opcodes import Op, ADDRESS_OPS
+from buzzpy.bytecode.program import Program
+from buzzpy.vm import ops
+from buzzpy.vm.values import Closure, NativeClosure, Table, type_name
+
+# Internal opcode: ``pushs`` of a string id that is not in the bytecode's own table.
+PUSHS_RUNTIME = 100
+
+(NOP, DONE, PUSHNIL, DUP, POP, RET0, RET1, ADD, SUB, MUL, DIV, MOD, POW, UNM, LAND, LOR, LNOT,
+ BAND, BOR, BNOT, LSHIFT, RSHIFT, EQ, NEQ, GT, GTE, LT, LTE, GLOAD, GSTORE, PUSHT, TPUT, TGET,
+ CALLC, CALLS, PUSHF, PUSHI, PUSHS, PUSHCN, PUSHCC, PUSHL, LLOAD, LSTORE, LREMOVE, JUMP, JUMPZ,
+ JUMPNZ) = range(47)
+
+INT_MIN, INT_MAX = -2147483648, 2147483647
+ARITH_NAMES = {ADD: "add", SUB: "sub", MUL: "mul", DIV: "div", MOD: "mod", POW: "pow"}
+BIT_NAMES = {BAND: "band", BOR: "bor", LSHIFT: "lshift", RSHIFT: "rshift"}
+
+MISSING_ARGS = ("not enough local symbols in stack (maybe you called a function with an "
+                "insufficient number of parameters?)")
+
+
+class Decoded:
+    """A program ready to run: instructions, their byte offsets and the reverse map."""
+
+    __slots__ = ("code", "offsets", "index_of", "program")
+
+    def __init__(self, program: Program):
+        instrs = decode(program)
+        self.program = program
+        self.offsets = [off for off, _, _ in instrs]
+        self.index_of = {off: i for i, off in enumerate(self.offsets)}
+        end = len(instrs)
+        nstrings = len(program.strings)
+        code = []
+        for _, op, arg in instrs:
+            if op in (Op.JUMP, Op.JUMPZ, Op.JUMPNZ):
+                arg = self.index_of.get(arg, end)  # a bad target fails when taken: pc out of range
+            elif op == Op.PUSHS:
+                if 0 <= arg < nstrings:
+                    arg = program.strings[arg]
+                else:
+                    op = PUSHS_RUNTIME
+            code.append((int(op), arg))
+        self.code = code
+
+
+def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
+    """Run from instruction ``pc`` with locals ``lsyms`` until this frame returns.
+
+    Returns the frame's return value (None for ``done`` at top level).
+    """
+    dec = vm.decoded
+    code = dec.code
+    index_of = dec.index_of
+    frames = vm.frames
+    base = len(frames)
+    gsyms = vm.globals
+    stack: list = []
+    try:
+        for _ in repeat(None, budget):
+            op, arg = code[pc]
+            pc += 1
+            if op == LLOAD:
+                if arg >= len(lsyms):
+                    raise BuzzRuntimeError("wrong number of local variables", MISSING_ARGS)
+                stack.append(lsyms[arg])
+            elif op == PUSHS:
+                stack.append(arg)
+            elif op == GLOAD:
+                name = stack[-1]
+                if type(name) is not str:
+                    raise BuzzRuntimeError("type mismatch", f"expected string, got {type_name(name)}")
+                stack[-1] = gsyms.get(name)
+            elif op == PUSHI:
+                stack.append(arg)
+            elif op == PUSHNIL:
+                stack.append(None)
+            elif op == CALLC or op == CALLS:
+                argc = stack.pop()
+                n = len(stack)
+                if type(argc) is not int or argc < 0 or argc + 1 > n:
+                    raise BuzzRuntimeError("stack error", "bad argument count for call")
+                closure = stack[n - argc - 1]
+                args = stack[n - argc:]
+                del stack[n - argc - 2 if n >= argc + 2 else n - argc - 1:]  # args, callee, self slot
+                tc = type(closure)
+                if tc is Closure:
+                    target = index_of.get(closure.addr)
+                    if target is None:
+                        raise BuzzRuntimeError("pc out of range")
+                    frames.append((pc, stack, lsyms, op == CALLS))
+                    lsyms = closure.actrec + args
+                    stack = []
+                    pc = target
+                elif tc is NativeClosure:
+                    stack.append(closure.fn(vm, closure.actrec + args))
+                else:
+                    raise BuzzRuntimeError("type mismatch", f"expected closure, got {type_name(closure)}")
+            elif op == JUMPZ:
+                v = stack.pop()
+                if v is None or (v == 0 and type(v) is int):
+                    pc = arg
+            elif op == JUMP:
+                pc = arg
+            elif op == RET1 or op == RET0:
+                result = stack[-1] if op == RET1 else None
+                if op == RET1 and not stack:
+                    raise BuzzRuntimeError("stack error", "empty stack")
+                if len(frames) == base:
+                    return result
+                pc, stack, lsyms, swarm_frame = frames.pop()
+                if swarm_frame:
+                    vm.swarmstack.pop()
+                stack.append(result)
+            elif op == LSTORE:
+                v = stack.pop()
+                if arg < len(lsyms):
+                    lsyms[arg] = v
+                else:
+                    lsyms.append(v)
+            elif op == ADD:
+                b = stack.pop()
+                a = stack[-1]
+                if type(a) is int and type(b) is int:
+                    r = a + b
+                    stack[-1] = r if INT_MIN <= r <= INT_MAX else ((r + 0x80000000) & 0xFFFFFFFF) - 0x80000000
+                else:
+                    stack[-1] = ops.arith("add", a, b)
+            elif op == SUB:
+                b = stack.pop()
+                a = stack[-1]
+                if type(a) is int and type(b) is int:
+                    r = a - b
+                    stack[-1] = r if INT_MIN <= r <= INT_MAX else ((r + 0x80000000) & 0xFFFFFFFF) - 0x80000000
+                else:
+                    stack[-1] = ops.arith("sub", a, b)
+            elif op == TGET:
+                key = stack.pop()
+                t = stack[-1]
+                if type(t) is not Table:
+                    raise BuzzRuntimeError("type mismatch", f"expected table, got {type_name(t)}")
+                tk = type(key)
+                if not (tk is str or tk is int or tk is float):
+                    ops.check_key(key)
+                stack[-1] = t.d.get(key)
+            elif op == TPUT:
+                v = stack.pop()
+                key = stack.pop()
+                t = stack.pop()
+                if type(t) is not Table:
+                    raise BuzzRuntimeError("type mismatch", f"expected table, got {type_name(t)}")
+                tk = type(key)
+                if not (tk is str or tk is int or tk is float):
+                    ops.check_key(key)
+                d = t.d
+                if v is None:
+                    d.pop(key, None)
+                else:
+                    tv = type(v)
+                    if tv is Closure or tv is NativeClosure:
+                        v = v.with_self(t)
+                    if key in d:
+                        del d[key]  # a re-assigned key moves to the end of its bucket
+                    d[key] = v
+            elif op == GSTORE:
+                v = stack.pop()
+                name = stack.pop()
+                if type(name) is not str:
+                    raise BuzzRuntimeError("type mismatch", f"expected string, got {type_name(name)}")
+                gsyms[name] = v
+            elif op == POP:
+                stack.pop()
+            elif op == DUP:
+                stack.append(stack[-1])
+            elif op == PUSHF:
+                stack.append(arg)
+            elif op == PUSHT:
+                stack.append(Table())
+            elif op == JUMPNZ:
+                v = stack.pop()
+                if not (v is None or (v == 0 and type(v) is int)):
+                    pc = arg
+            elif EQ <= op <= LTE:
+                b = stack.pop()
+                a = stack[-1]
+                if type(a) is int and type(b) is int:
+                    if op == EQ:
+                        stack[-1] = 1 if a == b else 0
+                    elif op == NEQ:
+                        stack[-1] = 1 if a != b else 0
+                    elif op == LT:
+                        stack[-1] = 1 if a < b else 0
+                    elif op == GT:
+                        stack[-1] = 1 if a > b else 0
+                    elif op == LTE:
+                        stack[-1] = 1 if a <= b else 0
+                    else:
+                        stack[-1] = 1 if a >= b else 0
+                else:
+                    stack[-1] = _compare_op(op, a, b)
+            elif op == PUSHL:
+                stack.append(Closure(arg, lsyms[:]))  # capture by value
+            elif op == LREMOVE:
+                if arg > len(lsyms):
+                    raise BuzzRuntimeError("wrong number of local variables", "not enough local symbols in stack")
+                if arg:
+                    del lsyms[-arg:]
+            elif MUL <= op <= POW:
+                b = stack.pop()
+                a = stack[-1]
+                if op == MUL and type(a) is int and type(b) is int:
+                    r = a * b
+                    stack[-1] = r if INT_MIN <= r <= INT_MAX else ((r + 0x80000000) & 0xFFFFFFFF) - 0x80000000
+                else:
+                    stack[-1] = ops.arith(ARITH_NAMES[op], a, b)
+            elif op == PUSHCN:
+                stack.append(Closure(arg, [None]))
+            elif op == PUSHCC:
+                stack.append(vm.native_closure(arg))
+            elif op == UNM:
+                stack[-1] = ops.unm(stack[-1])
+            elif op == LAND or op == LOR:
+                b = stack.pop()
+                a = stack[-1]
+                ta = not (a is None or (a == 0 and type(a) is int))
+                tb = not (b is None or (b == 0 and type(b) is int))
+                stack[-1] = 1 if (ta and tb if op == LAND else ta or tb) else 0
+            elif op == LNOT:
+                a = stack[-1]
+                stack[-1] = 1 if (a is None or (a == 0 and type(a) is int)) else 0
+            elif BAND <= op <= RSHIFT and op != BNOT:
+                b = stack.pop()
+                stack[-1] = ops.bitwise(BIT_NAMES[op], stack[-1], b)
+            elif op == BNOT:
+                stack[-1] = ~ops.expect_int(stack[-1])
+            elif op == DONE:
+                vm.done = True
+                return None
+            elif op == NOP:
+                if vm.in_prelude:
+                    return None
+            elif op == PUSHS_RUNTIME:
+                stack.append(vm.strings.string_of(arg))
+            else:
+                raise BuzzRuntimeError("unknown instruction")
+        else:
+            raise BuzzRuntimeError("instruction budget exceeded",
+                                   f"more than {budget} instructions in one call (an endless loop?)")
+    except IndexError:
+        error = (BuzzRuntimeError("pc out of range") if pc >= len(code)
+                 else BuzzRuntimeError("stack error", "empty stack"))
+        _locate(vm, error, pc, base)
+        raise error from None
+    except BuzzRuntimeError as error:
+        _locate(vm, error, pc, base)
+        raise
+    except RecursionError:
+        error = BuzzRuntimeError("stack error", "call depth exceeded")
+        _locate(vm, error, pc, base)
+        raise error from None
+
+
+def _locate(vm, error: BuzzRuntimeError, pc: int, base: int) -> None:
+    """Record where the error happened (innermost first) and unwind this call's frames."""
+    frames = vm.frames
+    offsets = vm.decoded.offsets
+    if error.offset is None:
+        error.offset = offsets[pc - 1] if 0 < pc <= len(offsets) else None
+        error.traceback.append(error.offset)
+    for frame in reversed(frames[base:]):
+        ret_pc = frame[0]
+        error.traceback.append(offsets[ret_pc - 1] if 0 < ret_pc <= len(offsets) else None)
+        if frame[3]:
+            vm.swarmstack.pop()
+    del frames[base:]
+
+
+def _compare_op(op: int, a: Any, b: Any) -> int:
+    if op == EQ or op == NEQ:
+        try:
+            c = ops.compare(a, b)
+        except BuzzRuntimeError:
+            return 1 if (op == EQ) == (a is b) else 0
+    else:
+        c = ops.compare(a, b)
+    if c == 2:
+        return 1
+    if op == EQ:
+        return 1 if c == 0 else 0
+    if op == NEQ:
+        return 1 if c != 0 else 0
+    if op == LT:
+        return 1 if c < 0 else 0
+    if op == LTE:
+        return 1 if c <= 0 else 0
+    if op == GT:
+        return 1 if c > 0 else 0
+    return 1 if c >= 0 else 0
