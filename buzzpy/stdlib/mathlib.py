@@ -72,16 +72,21 @@ def math_atan(vm, args):
 
 
 def math_min(vm, args):
+    """The smaller of two values (numbers or strings); nil gives way to the other value,
+    which is what lets ``reduce(t, math.min, nil)`` find a minimum."""
     expect_argc(args, 2)
     a, b = args[1], args[2]
-    return b if ops.compare(a, b) == 1 else a
+    if a is None or b is None:
+        return b if a is None else a
+    return a if ops.compare(a, b) <= 0 else b
 
 
 def math_max(vm, args):
     expect_argc(args, 2)
     a, b = args[1], args[2]
-    c = ops.compare(a, b)
-    return a if c in (0, 1) else b
+    if a is None or b is None:
+        return b if a is None else a
+    return a if ops.compare(a, b) >= 0 else b
 
 
 FUNCTIONS = [
