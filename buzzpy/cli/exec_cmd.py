@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 import sys
 
-from buzzpy.cli.common import ByteWriter, report, strip_ext
+from buzzpy.cli.common import ByteWriter, strip_ext
 from buzzpy.errors import BuzzError, BuzzRuntimeError
 
 
@@ -26,28 +26,34 @@ def describe_error(vm, err: BuzzRuntimeError) -> str:
     return f"{where} : {err.message}"
 
 
-def run(args) -> int:
+def execute_file(path: str, stdout, stderr, robot_id: int = 1, max_instructions: int | None = None) -> int:
+    """Run a script as bzzrun does, writing to the given binary ``stdout`` and text
+    ``stderr``; return the exit status."""
     from buzzpy.vm.api import VM
-    path = args.file
     name = strip_ext(path, ".bzz") + ".bo" if not path.endswith(".bo") else path
-    out = ByteWriter(sys.stdout)
-    vm_args = {"robot_id": args.robot_id, "output": out.line, "allow_io": True}
-    if args.max_instructions:
-        vm_args["max_instructions"] = args.max_instructions
+    out = ByteWriter(stdout)
+    vm_args = {"robot_id": robot_id, "output": out.line, "allow_io": True}
+    if max_instructions:
+        vm_args["max_instructions"] = max_instructions
     vm = VM(**vm_args)
+    if not os.path.exists(path):
+        stderr.write(f"buzzpy exec: cannot open '{path}': no such file\n")
+        return 1
     try:
-        if not os.path.exists(path):
-            print(f"buzzpy exec: cannot open '{path}': no such file", file=sys.stderr)
-            return 1
         vm.load_file(path)
         vm.run_script()
     except BuzzRuntimeError as err:
         out.flush()
-        sys.stderr.write(f"{name}: execution terminated abnormally at {describe_error(vm, err)}\n\n")
+        stderr.write(f"{name}: execution terminated abnormally at {describe_error(vm, err)}\n\n")
         return 1
     except BuzzError as err:
         out.flush()
-        return report(err)
+        stderr.write((err.render() if hasattr(err, "render") else str(err)) + "\n")
+        return 1
     out.write(f"{name}: execution terminated correctly\n\n")
     out.flush()
     return 0
+
+
+def run(args) -> int:
+    return execute_file(args.file, sys.stdout, sys.stderr, args.robot_id, args.max_instructions)

@@ -126,9 +126,7 @@ class _Builder(Transformer):
         return ast.Nil(self.sp(items[0]))
 
     def number(self, items):
-        text = "".join(str(items[0]).split())
-        if text.startswith("+"):
-            text = text[1:]
+        text = "".join(str(items[0]).split())  # a folded sign keeps its '+' or '-', as in the reference
         return ast.Number(text, self.sp(items[0]))
 
     def string(self, items):
