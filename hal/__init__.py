@@ -1,0 +1,1 @@
+"""buzzpy.hal: the hardware layer for real robots (not implemented yet)."""

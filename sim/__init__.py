@@ -1,0 +1,1 @@
+"""buzzpy.sim: the 2-D swarm simulator (not implemented yet)."""
