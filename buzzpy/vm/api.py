@@ -60,6 +60,7 @@ class VM:
         self.in_prelude = False
         self.done = False
         self.error: BuzzRuntimeError | None = None
+        self.instructions = 0  # instructions executed so far (all calls)
         self.extensions: dict[str, Any] = {}  # per-robot state of libraries (swarm, stigmergy, io)
 
     # ------------------------------------------------------------ loading

@@ -10,7 +10,6 @@ frames this call pushed, so the VM stays usable.
 """
 from __future__ import annotations
 
-from itertools import repeat
 from typing import Any
 
 from buzzpy.errors import BuzzRuntimeError
@@ -73,8 +72,9 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
     base = len(frames)
     gsyms = vm.globals
     stack: list = []
+    executed = 0
     try:
-        for _ in repeat(None, budget):
+        for executed in range(budget):  # the loop counter is the instruction count, for free
             op, arg = code[pc]
             pc += 1
             if op == LLOAD:
@@ -124,6 +124,7 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                 if op == RET1 and not stack:
                     raise BuzzRuntimeError("stack error", "empty stack")
                 if len(frames) == base:
+                    vm.instructions += executed + 1
                     return result
                 pc, stack, lsyms, swarm_frame = frames.pop()
                 if swarm_frame:
@@ -252,9 +253,11 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                 stack[-1] = ~ops.expect_int(stack[-1])
             elif op == DONE:
                 vm.done = True
+                vm.instructions += executed + 1
                 return None
             elif op == NOP:
                 if vm.in_prelude:
+                    vm.instructions += executed + 1
                     return None
             elif op == PUSHS_RUNTIME:
                 stack.append(vm.strings.string_of(arg))
@@ -266,15 +269,20 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
     except IndexError:
         error = (BuzzRuntimeError("pc out of range") if pc >= len(code)
                  else BuzzRuntimeError("stack error", "empty stack"))
-        _locate(vm, error, pc, base)
+        _fail(vm, error, pc, base, executed)
         raise error from None
-    except BuzzRuntimeError as error:
-        _locate(vm, error, pc, base)
-        raise
     except RecursionError:
         error = BuzzRuntimeError("stack error", "call depth exceeded")
-        _locate(vm, error, pc, base)
+        _fail(vm, error, pc, base, executed)
         raise error from None
+    except BuzzRuntimeError as error:
+        _fail(vm, error, pc, base, executed)
+        raise
+
+
+def _fail(vm, error: BuzzRuntimeError, pc: int, base: int, executed: int) -> None:
+    vm.instructions += executed
+    _locate(vm, error, pc, base)
 
 
 def _locate(vm, error: BuzzRuntimeError, pc: int, base: int) -> None:
