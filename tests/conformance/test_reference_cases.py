@@ -89,3 +89,14 @@ def test_check_script_passes_on_the_buzzpy_command(tmp_path):
     p = subprocess.run([sys.executable, str(CONFORMANCE / "check.py"), str(wrapper), str(CONFORMANCE)],
                        capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+@pytest.mark.parametrize("name", [n for n in _cases(".bo") if not n.startswith("err_")])
+def test_reference_bytecode_runs_with_the_same_output(name, tmp_path, monkeypatch):
+    """The VM runs .bo files made by the reference toolchain, not only its own."""
+    from buzzpy.cli.exec_cmd import execute_file
+    shutil.copy(CONFORMANCE / f"{name}.bo", tmp_path / f"{name}.bo")
+    monkeypatch.chdir(tmp_path)
+    out, err = io.BytesIO(), io.StringIO()
+    rc = execute_file(f"{name}.bo", out, err)
+    assert (out.getvalue().decode("latin-1") + err.getvalue() + f"# exit {rc}\n") == _expected(name)
