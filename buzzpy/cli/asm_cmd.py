@@ -1,7 +1,7 @@
 """``buzzpy asm X.basm [-o X.bo]``"""
 from __future__ import annotations
 
-from buzzpy.cli.common import report, strip_ext
+from buzzpy.cli.common import report, strip_ext, write_program
 from buzzpy.errors import BuzzError
 
 
@@ -23,8 +23,5 @@ def run(args) -> int:
     except BuzzError as err:
         return report(err)
     out = args.output or strip_ext(args.assembly, ".basm") + ".bo"
-    with open(out, "wb") as f:
-        f.write(program.to_bo())
-    with open(args.debug_info or strip_ext(out, ".bo") + ".bdb", "wb") as f:
-        f.write(program.to_bdb())
+    write_program(program, out, args.debug_info)
     return 0

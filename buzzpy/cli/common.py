@@ -32,8 +32,16 @@ def report(err: BuzzError) -> int:
     return 1
 
 
+def write_program(program, bo_path: str, bdb_path: str | None = None) -> None:
+    """Write a program's bytecode and, beside it unless told otherwise, its debug info."""
+    with open(bo_path, "wb") as f:
+        f.write(program.to_bo())
+    with open(bdb_path or strip_ext(bo_path, ".bo") + ".bdb", "wb") as f:
+        f.write(program.to_bdb())
+
+
 def strip_ext(path: str, ext: str) -> str:
     return path[: -len(ext)] if path.endswith(ext) else path
 
 
-__all__ = ["ByteWriter", "report", "strip_ext", "CompileError", "FormatError"]
+__all__ = ["ByteWriter", "report", "strip_ext", "write_program", "CompileError", "FormatError"]

@@ -1,7 +1,7 @@
 """``buzzpy compile X.bzz [-o X.bo] [-d X.bdb] [-a X.basm]``"""
 from __future__ import annotations
 
-from buzzpy.cli.common import report, strip_ext
+from buzzpy.cli.common import report, strip_ext, write_program
 from buzzpy.errors import BuzzError
 
 
@@ -22,10 +22,7 @@ def run(args) -> int:
     except BuzzError as err:
         return report(err)
     out = args.output or strip_ext(args.script, ".bzz") + ".bo"
-    with open(out, "wb") as f:
-        f.write(program.to_bo())
-    with open(args.debug_info or strip_ext(out, ".bo") + ".bdb", "wb") as f:
-        f.write(program.to_bdb())
+    write_program(program, out, args.debug_info)
     if args.assembly:
         with open(args.assembly, "w", encoding="latin-1") as f:
             f.write(write_basm(asm))
