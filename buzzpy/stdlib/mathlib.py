@@ -180,4 +180,4 @@ def install(vm) -> None:
     vm.strings.register("rng")
     table.d["rng"] = vm.table_of_natives(RNG_FUNCTIONS)
     vm.globals["math"] = table
-    vm.extensions["rng"] = MersenneTwister(int(time.time()))
+    vm.extensions["rng"] = MersenneTwister(int(time.time()) if vm.rng_seed is None else vm.rng_seed)

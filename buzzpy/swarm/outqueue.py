@@ -8,17 +8,17 @@ cancels a queued leave of the same swarm and vice versa.
 from __future__ import annotations
 
 from collections import deque
-from typing import Any, Callable
+from typing import Any
 
 from buzzpy.swarm.messages import (BROADCAST, SWARM_JOIN, SWARM_LEAVE, SWARM_LIST, VSTIG_PUT, VSTIG_QUERY,
                                    Broadcast, Message, SwarmJoin, SwarmLeave, SwarmList, VstigEntryMessage)
 
 
 class OutQueue:
-    def __init__(self, key_of: Callable[[Any], Any] = lambda k: k):
+    def __init__(self, queued: list[int] | None = None):
         self.queues: list[deque] = [deque() for _ in range(6)]
-        self._vstig: dict[tuple[int, Any], VstigEntryMessage] = {}
-        self._key_of = key_of  # stigmergy keys: int 1 and float 1.0 are one key
+        self.queued = queued if queued is not None else [0] * 6  # messages accepted, by type
+        self._vstig: dict[tuple[int, Any], VstigEntryMessage] = {}  # int 1 and float 1.0 are one key
 
     def __len__(self) -> int:
         return sum(len(q) for q in self.queues)
@@ -37,30 +37,33 @@ class OutQueue:
             if q:
                 msg = q.popleft()
                 if kind in (VSTIG_PUT, VSTIG_QUERY):
-                    self._vstig.pop((msg.vstig_id, self._key_of(msg.key)), None)
+                    self._vstig.pop((msg.vstig_id, msg.key), None)
                 return msg
         return None
 
     # ------------------------------------------------------------- appends
     def broadcast(self, topic: str, value: Any) -> None:
         self.queues[BROADCAST].append(Broadcast(topic, value))
+        self.queued[BROADCAST] += 1
 
     def vstig(self, msg: VstigEntryMessage) -> bool:
         """Queue a PUT/QUERY unless an equally new one for the same key is queued."""
-        slot = (msg.vstig_id, self._key_of(msg.key))
-        queued = self._vstig.get(slot)
-        if queued is not None:
-            if msg.timestamp <= queued.timestamp:
+        slot = (msg.vstig_id, msg.key)
+        waiting = self._vstig.get(slot)
+        if waiting is not None:
+            if msg.timestamp <= waiting.timestamp:
                 return False
-            self.queues[queued.kind].remove(queued)
+            self.queues[waiting.kind].remove(waiting)
         self._vstig[slot] = msg
         self.queues[msg.kind].append(msg)
+        self.queued[msg.kind] += 1
         return True
 
     def swarm_list(self, swarm_ids: list[int]) -> None:
         for kind in (SWARM_LIST, SWARM_JOIN, SWARM_LEAVE):
             self.queues[kind].clear()
         self.queues[SWARM_LIST].append(SwarmList(list(swarm_ids)))
+        self.queued[SWARM_LIST] += 1
 
     def swarm_join(self, swarm_id: int) -> None:
         self._membership(swarm_id, joining=True)
@@ -84,3 +87,4 @@ class OutQueue:
                 other.remove(msg)
         if not any(m.swarm_id == swarm_id for m in mine):
             mine.append(SwarmJoin(swarm_id) if joining else SwarmLeave(swarm_id))
+            self.queued[SWARM_JOIN if joining else SWARM_LEAVE] += 1

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from buzzpy.swarm.counters import TrafficCounters
 from buzzpy.swarm.outqueue import OutQueue
 
 LIST_PERIOD = 10      # steps between swarm-list announcements
@@ -61,7 +62,8 @@ class SwarmState:
         self.members: dict[int, Membership] = {}   # neighbour id -> its announced swarms
         self.stigmergies: dict[int, Stigmergy] = {}
         self.listeners: dict[str, Any] = {}        # topic -> closure
-        self.out = OutQueue()
+        self.counters = TrafficCounters()
+        self.out = OutQueue(self.counters.queued)
         self.list_timer = LIST_PERIOD
 
     # --------------------------------------------------------- membership

@@ -37,14 +37,21 @@ def _print_line(text: str) -> None:
     sys.stdout.write(text + "\n")
 
 
+def _print_warning(text: str) -> None:
+    sys.stderr.write(text + "\n")
+
+
 class VM:
     """One robot's Buzz virtual machine."""
 
     def __init__(self, robot_id: int = 1, output: Callable[[str], None] | None = None,
                  max_instructions: int = DEFAULT_BUDGET, allow_io: bool = False,
-                 libraries: Iterable[Callable[["VM"], None]] | None = None):
+                 libraries: Iterable[Callable[["VM"], None]] | None = None,
+                 warning: Callable[[str], None] | None = None, rng_seed: int | None = None):
         self.robot_id = robot_id
         self.output = output or _print_line
+        self.warn = warning or _print_warning
+        self.rng_seed = rng_seed  # None: seeded from the clock, as the reference does
         self.max_instructions = max_instructions
         self.allow_io = allow_io
         self._libraries = libraries

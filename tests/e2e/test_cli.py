@@ -69,3 +69,33 @@ def test_malformed_bytecode_is_a_clean_error(tmp_path, content):
 def test_missing_file(tmp_path):
     p = buzzpy("exec", "nope.bzz", cwd=tmp_path)
     assert p.returncode == 1 and "nope.bzz" in p.stderr
+
+
+GOSSIP = """
+v = stigmergy.create(1)
+function init() { if(id == 0) v.put("goal", 7) }
+function step() {
+  var g = v.get("goal")
+  if(g != nil) { if(not told) { told = 1  log("knows ", g) } }
+}
+"""
+
+
+def test_run_prints_log_lines_per_step_and_robot_then_traffic(tmp_path):
+    (tmp_path / "gossip.bzz").write_text(GOSSIP)
+    p = buzzpy("run", "gossip.bzz", "--robots", "4", "--topology", "line", "--steps", "6", "--seed", "1",
+               "--json", "traffic.json", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.splitlines()
+    assert lines[:4] == [f"[step {i + 1}] robot {i}: knows 7" for i in range(4)]
+    assert any(line.startswith("vstig_put") for line in lines)
+    import json
+    traffic = json.loads((tmp_path / "traffic.json").read_text())
+    assert set(traffic["robots"]) == {"0", "1", "2", "3"}
+
+
+def test_run_reports_a_robot_error_with_its_location(tmp_path):
+    (tmp_path / "bad.bzz").write_text("function step() {\n  if(id == 2) x = nil + 1\n}\n")
+    p = buzzpy("run", "bad.bzz", "--robots", "3", "--steps", "2", cwd=tmp_path)
+    assert p.returncode == 1
+    assert "[step 1] robot 2: error: bad.bzz:2:" in p.stdout and "Traceback" not in p.stderr

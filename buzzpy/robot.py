@@ -1,0 +1,126 @@
+"""A robot: one Buzz VM, its swarm state, and the control step every host uses.
+
+The step order is the reference ARGoS controller's:
+
+1. take the packets that arrived since the last step and the neighbour data
+   (who was heard, at what distance, azimuth and elevation);
+2. process the incoming messages (listeners, stigmergy, swarm memberships);
+3. let the host publish its sensor readings (``before_step`` hook);
+4. call the script's ``step()``;
+5. process the out-queue (the periodic swarm-list announcement);
+6. build this step's packet under the byte budget.
+
+The harness, the simulator and the hardware host differ only in where packets
+and neighbour data come from and where the packet goes.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from buzzpy.errors import BuzzRuntimeError, PacketError
+from buzzpy.bytecode.program import Program
+from buzzpy.stdlib.neighborslib import set_neighbors
+from buzzpy.swarm.counters import TrafficCounters
+from buzzpy.swarm.inbox import process_messages
+from buzzpy.swarm.packet import DEFAULT_BUDGET, PacketDecoder, build_packet
+from buzzpy.swarm.state import SwarmState, swarm_state
+from buzzpy.vm.api import VM
+
+
+@dataclass(frozen=True, slots=True)
+class Delivery:
+    """A packet heard this step, with where its sender was (ARGoS range-and-bearing units)."""
+
+    packet: bytes
+    distance: float      # centimetres, as ARGoS reports it
+    azimuth: float       # radians, in the receiver's frame
+    elevation: float = 0.0
+
+
+class Robot:
+    def __init__(self, rid: int, program: Program, output: Callable[[str], None] | None = None,
+                 budget: int = DEFAULT_BUDGET, rng_seed: int | None = None,
+                 natives: dict[str, Callable] | None = None, max_instructions: int | None = None,
+                 warning: Callable[[str], None] | None = None, decoder: PacketDecoder | None = None):
+        vm_args = dict(robot_id=rid, output=output, rng_seed=rng_seed, warning=warning)
+        if max_instructions:
+            vm_args["max_instructions"] = max_instructions
+        self.rid = rid
+        self.vm = VM(**vm_args)
+        self.budget = budget
+        self.decoder = decoder or PacketDecoder()  # a host may share one among its robots
+        self.vm.load(program)
+        for name, fn in (natives or {}).items():
+            self.vm.register(name, fn)
+        self.error: BuzzRuntimeError | None = None
+        self.steps = 0
+
+    @property
+    def swarm(self) -> SwarmState:
+        return swarm_state(self.vm)
+
+    @property
+    def counters(self) -> TrafficCounters:
+        return self.swarm.counters
+
+    @property
+    def alive(self) -> bool:
+        return self.error is None
+
+    def start(self) -> None:
+        """Run the top-level code, then ``init()`` if the script defines it."""
+        self._guard(self._start)
+
+    def _start(self) -> None:
+        self.vm.run_script()
+        if self.vm.has_function("init"):
+            self.vm.call("init")
+
+    def control_step(self, deliveries: list[Delivery],
+                     before_step: Callable[["Robot"], None] | None = None) -> bytes | None:
+        """One control step; returns this step's packet (None once the script has failed)."""
+        if self.error is not None:
+            return None
+        self.steps += 1
+        messages, neighbours = self._receive(deliveries)
+        set_neighbors(self.vm, neighbours)
+        self._guard(process_messages, self.vm, self.swarm, messages)
+        if self.error is None and before_step is not None:
+            before_step(self)
+        if self.error is None and self.vm.has_function("step"):
+            self._guard(self.vm.call, "step")
+        if self.error is not None:
+            return None
+        self.swarm.tick_list_timer()
+        return build_packet(self.vm, self.rid, self.swarm.out, self.counters, self.budget)
+
+    def stop(self) -> None:
+        """Call ``destroy()`` if the script defines it."""
+        if self.error is None and self.vm.has_function("destroy"):
+            self._guard(self.vm.call, "destroy")
+
+    def _receive(self, deliveries: list[Delivery]):
+        counters = self.counters
+        messages = []
+        neighbours: dict[int, tuple[float, float, float]] = {}
+        for d in deliveries:
+            counters.bytes_received += len(d.packet)
+            counters.packets_received += 1
+            try:
+                sender, msgs, bad = self.decoder.decode(self.vm, d.packet)
+            except PacketError:
+                counters.malformed_packets += 1
+                continue
+            counters.malformed_messages += bad
+            if sender == self.rid:
+                continue
+            neighbours[sender] = (d.distance, d.azimuth, d.elevation)
+            messages.extend((sender, m) for m in msgs)
+        return messages, neighbours
+
+    def _guard(self, fn, *args) -> None:
+        try:
+            fn(*args)
+        except BuzzRuntimeError as err:
+            self.error = err

@@ -1,0 +1,141 @@
+"""One packet per robot per step, filled under a byte budget (DECISIONS §3, REFERENCE §13.5).
+
+A packet is the sender id followed by its messages, each a self-delimiting msgpack
+object, so a message costs exactly its encoded size and the packet is exactly the
+header plus the messages. Messages are taken in strict priority order; the first
+one that does not fit stops the filling and waits for the next step with all behind
+it. A message that could never fit, even alone, is discarded and counted.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import msgpack
+
+from buzzpy.errors import PacketError
+from buzzpy.swarm.codec import Decoding, Unserializable, encode_message, message_from_wire, unpacker
+from buzzpy.swarm.counters import TrafficCounters
+from buzzpy.stdlib.base import clone_value
+from buzzpy.swarm.messages import BROADCAST, VSTIG_PUT, VSTIG_QUERY, Broadcast, Message, VstigEntryMessage
+from buzzpy.vm.values import Table
+from buzzpy.swarm.outqueue import OutQueue
+
+DEFAULT_BUDGET = 500
+
+
+def header(sender: int) -> bytes:
+    return msgpack.packb(sender)
+
+
+def build_packet(vm, sender: int, out: OutQueue, counters: TrafficCounters,
+                 budget: int = DEFAULT_BUDGET) -> bytes:
+    """Take messages from ``out`` while they fit; return the packet's bytes."""
+    parts = [header(sender)]
+    used = len(parts[0])
+    while True:
+        msg = out.first()
+        if msg is None:
+            break
+        try:
+            data = encode_message(vm, msg)
+        except Unserializable:
+            out.pop_first()
+            counters.dropped[msg.kind] += 1
+            continue
+        if len(parts[0]) + len(data) > budget:
+            out.pop_first()  # it could never fit, even in an empty packet
+            counters.dropped[msg.kind] += 1
+            continue
+        if used + len(data) > budget:
+            break
+        out.pop_first()
+        parts.append(data)
+        used += len(data)
+        counters.sent[msg.kind] += 1
+    for kind, queue in enumerate(out.queues):
+        counters.deferred[kind] += len(queue)
+    packet = b"".join(parts)
+    counters.bytes_sent += len(packet)
+    counters.packets_sent += 1
+    return packet
+
+
+def parse_packet(vm, data: bytes) -> tuple[int, list[Message], int]:
+    """Decode a packet: (sender id, valid messages, number of malformed messages).
+
+    Raises PacketError when the packet itself cannot be read; one bad message
+    inside a readable packet is skipped and counted instead.
+    """
+    return _parse(Decoding(vm), data)
+
+
+def _parse(ctx: Decoding, data: bytes) -> tuple[int, list[Message], int]:
+    if not isinstance(data, (bytes, bytearray)):
+        raise PacketError("a packet must be bytes")
+    u = unpacker()
+    try:
+        u.feed(data)
+        objects: list[Any] = []
+        end = 0
+        for obj in u:
+            objects.append(obj)
+            end = u.tell()  # where the last complete object ended
+        if end != len(data):
+            raise PacketError("truncated packet")
+    except (ValueError, TypeError, msgpack.UnpackException, PacketError, UnicodeDecodeError) as err:
+        raise PacketError(f"undecodable packet: {err}") from None
+    if not objects or type(objects[0]) is not int or not 0 <= objects[0] <= 0xFFFF:
+        raise PacketError("a packet must start with the sender's robot id")
+    messages, bad = [], 0
+    for obj in objects[1:]:
+        try:
+            messages.append(message_from_wire(ctx, obj))
+        except PacketError:
+            bad += 1
+    return objects[0], messages, bad
+
+
+class PacketDecoder:
+    """Decodes each packet once and shares the result among its receivers.
+
+    A host that hands the same packet to many robots (the harness, the
+    simulator) gives them one decoder and calls ``new_step()`` every step.
+    Shared messages are read-only; a table inside one is copied for each
+    receiver, and a packet carrying closures is decoded for each receiver.
+    """
+
+    def __init__(self) -> None:
+        self._cache: dict[bytes, tuple[int, list[Message], int] | PacketError] = {}
+
+    def new_step(self) -> None:
+        self._cache.clear()
+
+    def decode(self, vm, data: bytes) -> tuple[int, list[Message], int]:
+        cached = self._cache.get(data)
+        if cached is None:
+            ctx = Decoding(vm)
+            try:
+                result = _parse(ctx, data)
+            except PacketError as err:
+                self._cache[data] = err
+                raise
+            if ctx.vm_specific:
+                return result
+            self._cache[data] = cached = result
+            return result
+        if isinstance(cached, PacketError):
+            raise cached
+        sender, messages, bad = cached
+        return sender, [_private_copy(m) for m in messages], bad
+
+
+def _private_copy(msg: Message) -> Message:
+    """The message itself, or a copy with its own tables when it carries any."""
+    kind = msg.kind
+    if kind == BROADCAST:
+        if type(msg.value) is Table:
+            return Broadcast(msg.topic, clone_value(msg.value))
+    elif kind == VSTIG_PUT or kind == VSTIG_QUERY:
+        if type(msg.data) is Table:
+            return VstigEntryMessage(kind, msg.vstig_id, msg.key, clone_value(msg.data), msg.timestamp, msg.robot)
+    return msg
