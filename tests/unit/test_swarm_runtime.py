@@ -268,3 +268,24 @@ def test_floats_travel_as_float32_and_closures_without_captures_travel():
     assert from_wire(Decoding(vm), to_wire(vm, f)).addr == f.addr
     size = len(encode_message(vm, Broadcast("t", 0.1)))
     assert size == 1 + 1 + 2 + 5  # fixarray, fixint type, "t" as a fixstr, a float32
+
+
+def test_the_same_seed_gives_the_same_run():
+    src = """
+    v = stigmergy.create(1)
+    function step() {
+      var r = math.rng.uniform(100)
+      neighbors.broadcast("r", r)
+      if(r < 30) v.put(id, r)
+      total = reduce(neighbors.poses, function(k, d, acc) { return acc + d.distance }, 0.0)
+    }
+    """
+
+    def run(seed):
+        logs = []
+        h = graph_harness(program(src), 15, "random", loss=0.3, seed=seed, log=lambda *a: logs.append(a))
+        h.run(25)
+        return h.totals().as_dict(), [r.vm.get_global("total") for r in h.robots.values()]
+
+    assert run(5) == run(5)
+    assert run(5) != run(6)
