@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 import re
 import struct
+from array import array
 from fractions import Fraction
 
 _F32 = struct.Struct("<f")
@@ -26,6 +27,11 @@ def f32(x: float) -> float:
         if abs(x) < 3.4028235677973366e38:  # below the rounding midpoint to inf
             return math.copysign(FLOAT32_MAX, x)
         return math.copysign(math.inf, x)
+
+
+def f32_many(values) -> list[float]:
+    """Round many floats to float32 at once (C's double-to-float conversion)."""
+    return array("f", values).tolist()
 
 
 def i32(x: int) -> int:

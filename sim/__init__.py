@@ -1,1 +1,1 @@
-"""buzzpy.sim: the 2-D swarm simulator (not implemented yet)."""
+"""buzzpy.sim: the 2-D swarm simulator (pymunk physics, numpy sensors) hosting Buzz robots."""

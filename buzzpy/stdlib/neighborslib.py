@@ -6,7 +6,7 @@ returned by ``map``, ``filter``, ``kin`` and ``nonkin`` work the same way.
 """
 from __future__ import annotations
 
-from buzzpy.numeric import f32
+from buzzpy.numeric import f32_many
 from buzzpy.swarm.state import swarm_state
 from buzzpy.vm.native import expect_argc, expect_closure, expect_string, expect_table
 from buzzpy.vm.values import Table, is_true
@@ -139,7 +139,9 @@ def set_neighbors(vm, neighbours: dict[int, tuple[float, float, float]]) -> None
         return
     for name in (POSES, "distance", "azimuth", "elevation"):
         vm.strings.register(name)
+    flat = f32_many([v for triple in neighbours.values() for v in triple])
     poses = Table()
-    for rid, (distance, azimuth, elevation) in neighbours.items():
-        poses.d[rid] = Table({"distance": f32(distance), "azimuth": f32(azimuth), "elevation": f32(elevation)})
+    d = poses.d
+    for k, rid in enumerate(neighbours):
+        d[rid] = Table({"distance": flat[3 * k], "azimuth": flat[3 * k + 1], "elevation": flat[3 * k + 2]})
     table.d[POSES] = poses

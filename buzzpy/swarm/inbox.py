@@ -1,7 +1,8 @@
 """What a robot does with the messages it receives (REFERENCE §11-13, DECISIONS §3).
 
-Messages are handled in arrival order (FIFO per sender). Broadcasts call the
-topic's listener; stigmergy PUTs and QUERYs follow the timestamp and conflict
+Messages are handled in arrival order (FIFO per sender). They may be shared
+with other receivers, so a table inside one is copied before Buzz code gets it.
+Broadcasts call the topic's listener; stigmergy PUTs and QUERYs follow the timestamp and conflict
 rules; swarm lists, joins and leaves update what the robot knows of its
 neighbours' memberships, which then age by one step.
 """
@@ -12,6 +13,7 @@ from typing import Any
 from buzzpy.errors import BuzzRuntimeError
 from buzzpy.swarm.messages import (BROADCAST, SWARM_JOIN, SWARM_LEAVE, SWARM_LIST, VSTIG_PUT, VSTIG_QUERY,
                                    Message, VstigEntryMessage)
+from buzzpy.stdlib.base import clone_value
 from buzzpy.swarm.state import Entry, Membership, Stigmergy, SwarmState
 from buzzpy.vm.values import Table
 
@@ -23,7 +25,7 @@ def process_messages(vm, state: SwarmState, messages: list[tuple[int, Message]])
         if kind == BROADCAST:
             listener = state.listeners.get(msg.topic)
             if listener is not None:
-                vm.call_closure(listener, [msg.topic, msg.value, sender])
+                vm.call_closure(listener, [msg.topic, _own(msg.value), sender])
         elif kind == VSTIG_PUT:
             _on_put(vm, state, msg)
         elif kind == VSTIG_QUERY:
@@ -45,6 +47,11 @@ def process_messages(vm, state: SwarmState, messages: list[tuple[int, Message]])
     state.age_members()
 
 
+def _own(value: Any) -> Any:
+    """A receiver's own copy of a (possibly shared) decoded value."""
+    return clone_value(value) if type(value) is Table else value
+
+
 def _requeue(state: SwarmState, kind: int, vstig_id: int, key: Any, entry: Entry) -> None:
     state.out.vstig(VstigEntryMessage(kind, vstig_id, key, entry.data, entry.timestamp, entry.robot))
 
@@ -53,7 +60,7 @@ def _on_put(vm, state: SwarmState, msg: VstigEntryMessage) -> None:
     store = state.stigmergies.get(msg.vstig_id)
     if store is None:
         return
-    remote = Entry(msg.data, msg.timestamp, msg.robot)
+    remote = Entry(_own(msg.data), msg.timestamp, msg.robot)
     local = store.entries.get(msg.key)
     if local is None or local.timestamp < remote.timestamp:
         store.entries[msg.key] = remote
@@ -63,7 +70,7 @@ def _on_put(vm, state: SwarmState, msg: VstigEntryMessage) -> None:
 
 
 def _on_query(vm, state: SwarmState, msg: VstigEntryMessage) -> None:
-    remote = Entry(msg.data, msg.timestamp, msg.robot)
+    remote = Entry(_own(msg.data), msg.timestamp, msg.robot)
     store = state.stigmergies.get(msg.vstig_id)
     if store is None:
         _requeue(state, VSTIG_QUERY, msg.vstig_id, msg.key, remote)

@@ -15,9 +15,7 @@ import msgpack
 from buzzpy.errors import PacketError
 from buzzpy.swarm.codec import Decoding, Unserializable, encode_message, message_from_wire, unpacker
 from buzzpy.swarm.counters import TrafficCounters
-from buzzpy.stdlib.base import clone_value
-from buzzpy.swarm.messages import BROADCAST, VSTIG_PUT, VSTIG_QUERY, Broadcast, Message, VstigEntryMessage
-from buzzpy.vm.values import Table
+from buzzpy.swarm.messages import Message
 from buzzpy.swarm.outqueue import OutQueue
 
 DEFAULT_BUDGET = 500
@@ -100,8 +98,9 @@ class PacketDecoder:
 
     A host that hands the same packet to many robots (the harness, the
     simulator) gives them one decoder and calls ``new_step()`` every step.
-    Shared messages are read-only; a table inside one is copied for each
-    receiver, and a packet carrying closures is decoded for each receiver.
+    Decoded messages may be shared and are read-only: the inbox copies a table
+    inside one when it hands it to Buzz code. A packet carrying closures is
+    decoded for each receiver.
     """
 
     def __init__(self) -> None:
@@ -125,17 +124,4 @@ class PacketDecoder:
             return result
         if isinstance(cached, PacketError):
             raise cached
-        sender, messages, bad = cached
-        return sender, [_private_copy(m) for m in messages], bad
-
-
-def _private_copy(msg: Message) -> Message:
-    """The message itself, or a copy with its own tables when it carries any."""
-    kind = msg.kind
-    if kind == BROADCAST:
-        if type(msg.value) is Table:
-            return Broadcast(msg.topic, clone_value(msg.value))
-    elif kind == VSTIG_PUT or kind == VSTIG_QUERY:
-        if type(msg.data) is Table:
-            return VstigEntryMessage(kind, msg.vstig_id, msg.key, clone_value(msg.data), msg.timestamp, msg.robot)
-    return msg
+        return cached

@@ -1,0 +1,144 @@
+"""Arena: an occupancy grid in metres, with home and targets.
+
+``grid[iy, ix]`` is True where the cell is an obstacle; cell ``(ix, iy)`` covers
+``x in [ix * cell_m, (ix + 1) * cell_m)`` and ``y`` likewise, with y pointing up
+(north). Everything the simulator knows of the static world is this grid (and,
+for forests, the exact cylinders), so physics, sensors and coverage agree.
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Arena:
+    grid: np.ndarray                     # bool, [rows (y), cols (x)], True = obstacle
+    cell_m: float
+    name: str = "arena"
+    home: tuple[float, float] = (0.0, 0.0)
+    targets: list[tuple[float, float]] = field(default_factory=list)
+    cylinders: list[tuple[float, float, float]] = field(default_factory=list)  # (x, y, radius)
+
+    @property
+    def flat_grid(self) -> np.ndarray:
+        """The grid as one flat array (index ``iy * cols + ix``), for fast look-ups."""
+        return self.grid.ravel()
+
+    @property
+    def size_m(self) -> float:
+        return self.grid.shape[1] * self.cell_m
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.grid.shape
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]:
+        """(ix, iy) of a point, clamped to the grid."""
+        rows, cols = self.grid.shape
+        return (min(max(int(x / self.cell_m), 0), cols - 1), min(max(int(y / self.cell_m), 0), rows - 1))
+
+    def centre_of(self, ix: int, iy: int) -> tuple[float, float]:
+        return ((ix + 0.5) * self.cell_m, (iy + 0.5) * self.cell_m)
+
+    def is_free(self, x: float, y: float) -> bool:
+        rows, cols = self.grid.shape
+        ix, iy = int(math.floor(x / self.cell_m)), int(math.floor(y / self.cell_m))
+        return 0 <= ix < cols and 0 <= iy < rows and not self.grid[iy, ix]
+
+    def free_cells(self) -> int:
+        return int((~self.grid).sum())
+
+
+def add_border(grid: np.ndarray) -> np.ndarray:
+    grid = grid.copy()
+    grid[0, :] = grid[-1, :] = True
+    grid[:, 0] = grid[:, -1] = True
+    return grid
+
+
+def reachable_from(grid: np.ndarray, start: tuple[int, int]) -> np.ndarray:
+    """Cells reachable from ``start`` (ix, iy) through free 4-connected cells."""
+    rows, cols = grid.shape
+    seen = np.zeros_like(grid, dtype=bool)
+    sx, sy = start
+    if grid[sy, sx]:
+        return seen
+    queue = deque([(sx, sy)])
+    seen[sy, sx] = True
+    while queue:
+        x, y = queue.popleft()
+        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            if 0 <= nx < cols and 0 <= ny < rows and not seen[ny, nx] and not grid[ny, nx]:
+                seen[ny, nx] = True
+                queue.append((nx, ny))
+    return seen
+
+
+def nearest_free_cell(grid: np.ndarray, start: tuple[int, int], clearance: int = 0) -> tuple[int, int]:
+    """The free cell nearest to ``start`` (ix, iy) whose ``clearance``-cell neighbourhood is free too."""
+    rows, cols = grid.shape
+    blocked = grid
+    if clearance > 0:
+        from numpy.lib.stride_tricks import sliding_window_view
+        padded = np.pad(grid, clearance, constant_values=True)
+        k = 2 * clearance + 1
+        blocked = sliding_window_view(padded, (k, k)).any(axis=(2, 3))
+    free = np.argwhere(~blocked)
+    if len(free) == 0:
+        free = np.argwhere(~grid)
+        if len(free) == 0:
+            raise ValueError("the arena has no free cell")
+    sx, sy = start
+    d = (free[:, 1] - sx) ** 2 + (free[:, 0] - sy) ** 2
+    iy, ix = free[int(np.argmin(d))]
+    return int(ix), int(iy)
+
+
+def target_angles(n: int) -> list[float]:
+    """The paper's target bearings from the centre, in degrees: one target sits in a
+    corner (45); several take 0, 180, 90, 270, 45, 135, 225, 315, 22.5, ... in that order."""
+    if n == 1:
+        return [45.0]
+    angles = [0.0, 180.0, 90.0, 270.0]
+    step = 90.0
+    while len(angles) < n:
+        step /= 2
+        angles += [a for a in np.arange(step, 360.0, 2 * step).tolist()]
+    return angles[:n]
+
+
+def finish(grid: np.ndarray, cell_m: float, name: str, home: tuple[float, float] | None = None,
+           n_targets: int = 1, target_angles_deg: list[float] | None = None, target_margin_m: float = 1.0,
+           cylinders: list | None = None) -> Arena:
+    """Close the border, put home (default: the centre), seal unreachable pockets, place targets."""
+    grid = add_border(grid)
+    size = grid.shape[1] * cell_m
+    clearance = max(1, int(math.ceil(0.25 / cell_m)))
+    hx, hy = home if home is not None else (size / 2, size / 2)
+    home_cell = nearest_free_cell(grid, (int(hx / cell_m), int(hy / cell_m)), clearance)
+    reach = reachable_from(grid, home_cell)
+    grid = grid | ~reach  # unreachable pockets become obstacles
+    home_xy = ((home_cell[0] + 0.5) * cell_m, (home_cell[1] + 0.5) * cell_m)
+    arena = Arena(grid, cell_m, name, home_xy, cylinders=cylinders or [])
+    angles = target_angles_deg if target_angles_deg is not None else target_angles(n_targets)
+    arena.targets = [place_target(arena, a, target_margin_m) for a in angles]
+    return arena
+
+
+def place_target(arena: Arena, angle_deg: float, margin_m: float) -> tuple[float, float]:
+    """Where the ray from the centre at this bearing meets the border (inset by a margin),
+    moved to the nearest reachable free cell."""
+    size = arena.size_m
+    cx = cy = size / 2
+    a = math.radians(angle_deg)
+    dx, dy = math.cos(a), math.sin(a)
+    half = size / 2 - margin_m
+    t = min(half / abs(dx) if abs(dx) > 1e-9 else math.inf, half / abs(dy) if abs(dy) > 1e-9 else math.inf)
+    x, y = cx + t * dx, cy + t * dy
+    clearance = max(1, int(math.ceil(0.25 / arena.cell_m)))
+    ix, iy = nearest_free_cell(arena.grid, arena.cell_of(x, y), clearance)
+    return arena.centre_of(ix, iy)

@@ -1,0 +1,87 @@
+"""Building arenas by kind: the ``ARENAS`` registry (a plug-in point) and ``build``."""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from buzzpy.sim import generators
+from buzzpy.sim.arena import Arena, finish
+from buzzpy.sim.maps import read_movingai, scale_to
+
+SIZES_M = (15, 30, 60, 120)
+
+
+@dataclass(frozen=True)
+class ArenaSpec:
+    """What arena to build. ``kind`` is a registry name or a path to a ``.map`` file."""
+
+    kind: str = "urban"
+    size_m: float = 30
+    seed: int = 0
+    targets: int = 1
+    target_angles_deg: tuple[float, ...] | None = None
+    home: tuple[float, float] | None = None
+    options: dict = field(default_factory=dict)   # generator parameters (corridor_m, density, radius_m, ...)
+
+
+def _movingai(spec: ArenaSpec, rng: np.random.Generator) -> tuple[np.ndarray, float, list]:
+    grid, cell = scale_to(read_movingai(spec.kind), spec.size_m)
+    return grid, cell, []
+
+
+def _generated(make: Callable) -> Callable:
+    def build(spec: ArenaSpec, rng: np.random.Generator):
+        cell = spec.options.get("cell_m", generators.CELL_M)
+        options = {k: v for k, v in spec.options.items() if k != "cell_m"}
+        result = make(spec.size_m, rng, cell_m=cell, **options)
+        if isinstance(result, tuple):
+            return result[0], cell, result[1]
+        return result, cell, []
+    return build
+
+
+def _forest(spec: ArenaSpec, rng: np.random.Generator):
+    size = spec.size_m
+    home = spec.home or (size / 2, size / 2)
+    # keep home and the likely target spots clear of trees
+    from buzzpy.sim.arena import target_angles
+    import math
+    keep = [home]
+    for a in spec.target_angles_deg or target_angles(spec.targets):
+        r = size / 2 - 1.0
+        c, s = math.cos(math.radians(a)), math.sin(math.radians(a))
+        t = min(r / abs(c) if abs(c) > 1e-9 else math.inf, r / abs(s) if abs(s) > 1e-9 else math.inf)
+        keep.append((size / 2 + t * c, size / 2 + t * s))
+    cell = spec.options.get("cell_m", generators.CELL_M)
+    options = {k: v for k, v in spec.options.items() if k != "cell_m"}
+    grid, trees = generators.forest(size, rng, cell_m=cell, keep_clear=keep, **options)
+    return grid, cell, trees
+
+
+ARENAS: dict[str, Callable] = {
+    "empty": _generated(generators.empty),
+    "urban": _generated(generators.urban),
+    "maze": _generated(generators.maze),
+    "forest": _forest,
+}
+
+
+def build(spec: ArenaSpec) -> Arena:
+    """An arena ready to simulate: border closed, home placed, pockets sealed, targets placed."""
+    if spec.size_m <= 0:
+        raise ValueError("the arena size must be positive")
+    rng = np.random.default_rng(spec.seed)
+    if spec.kind.endswith(".map") or os.path.sep in spec.kind:
+        grid, cell, trees = _movingai(spec, rng)
+        name = os.path.basename(spec.kind)
+    elif spec.kind in ARENAS:
+        grid, cell, trees = ARENAS[spec.kind](spec, rng)
+        name = spec.kind
+    else:
+        raise ValueError(f"unknown arena {spec.kind!r}: use one of {', '.join(ARENAS)} or a .map file")
+    angles = list(spec.target_angles_deg) if spec.target_angles_deg is not None else None
+    return finish(grid, cell, f"{name}-{spec.size_m:g}m", home=spec.home, n_targets=spec.targets,
+                  target_angles_deg=angles, cylinders=trees)

@@ -1,0 +1,51 @@
+"""Range-limited communication: who hears whom in the simulator.
+
+Every robot's packet of the last step reaches every robot within ``range_m``
+(optionally only with a clear line of sight, optionally lossy), together with
+the range and bearing that the receiver's range-and-bearing sensor measures.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from buzzpy.robot import Delivery
+from buzzpy.sim.arena import Arena
+from buzzpy.sim.sensors import close_pairs, line_of_sight
+
+
+class RangeMedium:
+    def __init__(self, arena: Arena, range_m: float = 10.0, loss: float = 0.0, line_of_sight: bool = False,
+                 rng: np.random.Generator | None = None):
+        self.arena = arena
+        self.range_m = range_m
+        self.loss = loss
+        self.line_of_sight = line_of_sight
+        self.rng = rng or np.random.default_rng(0)
+
+    def links(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(receiver, sender, distance in m) for every pair that can hear each other now."""
+        i, j, d = close_pairs(poses, self.range_m)
+        if self.line_of_sight and len(i):
+            keep = line_of_sight(self.arena, poses[i, :2], poses[j, :2])
+            i, j, d = i[keep], j[keep], d[keep]
+        return i, j, d
+
+    def deliver(self, poses: np.ndarray, packets: dict[int, bytes], rids: list[int]) -> list[list[Delivery]]:
+        """The deliveries each robot (by index) receives, given last step's packets by robot id."""
+        n = len(rids)
+        inboxes: list[list[Delivery]] = [[] for _ in range(n)]
+        if not packets:
+            return inboxes
+        i, j, d = self.links(poses)
+        if self.loss and len(i):
+            keep = self.rng.random(len(i)) >= self.loss
+            i, j, d = i[keep], j[keep], d[keep]
+        bearing = np.arctan2(poses[j, 1] - poses[i, 1], poses[j, 0] - poses[i, 0]) - poses[i, 2]
+        bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
+        for r, s, dist, az in zip(i.tolist(), j.tolist(), (d * 100.0).tolist(), bearing.tolist()):
+            packet = packets.get(rids[s])
+            if packet is not None:
+                inboxes[r].append(Delivery(packet, dist, az, 0.0))
+        return inboxes

@@ -1,0 +1,146 @@
+"""Sensors, computed for all robots at once with numpy.
+
+Rays march over the arena's occupancy grid from the robot's body surface; other
+robots block rays too (exact ray-circle intersection). Readings are distances in
+metres (``math.inf`` for nothing in range) before any noise; ``bindings`` turns
+them into the Buzz tables a script sees.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from buzzpy.sim.arena import Arena
+
+
+def cast_rays(arena: Arena, origins: np.ndarray, angles: np.ndarray, start_m: float, range_m: float,
+              step_m: float | None = None) -> np.ndarray:
+    """Distance from ``start_m`` along each ray to the first obstacle cell, up to ``range_m``.
+
+    ``origins`` is [N, 2], ``angles`` [N, R] (world frame); the result is [N, R] with
+    ``inf`` where nothing is hit. The arena's border is always walled, so a ray
+    stops there before it could leave the grid (points beyond are clamped to it).
+    """
+    n, r = angles.shape
+    if n == 0 or r == 0:
+        return np.full((n, r), np.inf)
+    cell = arena.cell_m
+    step = step_m or min(cell / 2, range_m / 20)
+    k = max(1, int(math.ceil(range_m / step)))
+    ts = (start_m + step * np.arange(1, k + 1)) / cell              # [K], in cells
+    rows, cols = arena.grid.shape
+    ox, oy = origins[:, 0, None, None] / cell, origins[:, 1, None, None] / cell
+    ix = (ox + np.cos(angles)[..., None] * ts).astype(np.int32)      # [N, R, K]
+    iy = (oy + np.sin(angles)[..., None] * ts).astype(np.int32)
+    np.clip(ix, 0, cols - 1, out=ix)
+    np.clip(iy, 0, rows - 1, out=iy)
+    hit = arena.flat_grid[iy * cols + ix]
+    first = hit.argmax(axis=2)
+    dist = ts[first] * cell - start_m - step / 2
+    return np.where(hit.any(axis=2), np.maximum(dist, 0.0), np.inf)
+
+
+def robot_occlusion(positions: np.ndarray, angles: np.ndarray, start_m: float, range_m: float,
+                    radius_m: float, pairs: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Distance along each ray (from ``start_m``) to the nearest other robot, [N, R], inf if none.
+
+    ``pairs`` are (i, j) index arrays of robots close enough to matter (i's rays, j's body).
+    """
+    n, r = angles.shape
+    out = np.full((n, r), np.inf)
+    i, j = pairs
+    if len(i) == 0:
+        return out
+    cx = positions[j, 0] - positions[i, 0]                          # [P]
+    cy = positions[j, 1] - positions[i, 1]
+    dx, dy = np.cos(angles[i]), np.sin(angles[i])                   # [P, R]
+    along = dx * cx[:, None] + dy * cy[:, None]
+    perp2 = (cx ** 2 + cy ** 2)[:, None] - along ** 2
+    half = np.sqrt(np.maximum(radius_m ** 2 - perp2, 0.0))
+    t = along - half - start_m
+    valid = (perp2 <= radius_m ** 2) & (along > 0) & (t >= -1e-9) & (t <= range_m)
+    t = np.where(valid, np.maximum(t, 0.0), np.inf)
+    np.minimum.at(out, i, t)
+    return out
+
+
+@dataclass(frozen=True)
+class RangerSpec:
+    """A ring of range sensors: bearings in the robot frame (radians), range window, noise."""
+
+    angles: tuple[float, ...]
+    min_m: float
+    max_m: float
+    noise_m: float = 0.0
+
+
+IR = RangerSpec(tuple(math.radians(a) for a in range(0, 360, 45)), 0.0, 0.25)
+ULTRASOUND = RangerSpec(tuple(math.radians(a) for a in (0, 45, 90, -90, -45)), 0.25, 2.0)
+
+
+def rangers(arena: Arena, poses: np.ndarray, spec: RangerSpec, radius_m: float, pairs,
+            rng: np.random.Generator | None = None) -> np.ndarray:
+    """Readings of one ranger ring on every robot: [N, R] distances, inf outside the window."""
+    angles = poses[:, 2, None] + np.asarray(spec.angles)[None, :]
+    d = cast_rays(arena, poses[:, :2], angles, radius_m, spec.max_m)
+    d = np.minimum(d, robot_occlusion(poses[:, :2], angles, radius_m, spec.max_m, radius_m, pairs))
+    if spec.noise_m and rng is not None:
+        d = d + rng.normal(0.0, spec.noise_m, d.shape)
+    return np.where((d >= spec.min_m) & (d <= spec.max_m), np.maximum(d, 0.0), np.inf)
+
+
+def lidar(arena: Arena, poses: np.ndarray, n_rays: int, range_m: float, radius_m: float, pairs,
+          rng: np.random.Generator | None = None, noise_m: float = 0.0) -> np.ndarray:
+    """[N, n_rays] ranges over 360 degrees (ray 0 straight ahead, counter-clockwise); inf = nothing."""
+    spec = RangerSpec(tuple(2 * math.pi * k / n_rays for k in range(n_rays)), 0.0, range_m, noise_m)
+    return rangers(arena, poses, spec, radius_m, pairs, rng)
+
+
+def close_pairs(positions: np.ndarray, within_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All ordered pairs (i, j), i != j, closer than ``within_m``, and their distances."""
+    dx = positions[:, 0, None] - positions[None, :, 0]
+    dy = positions[:, 1, None] - positions[None, :, 1]
+    d = np.sqrt(dx * dx + dy * dy)
+    np.fill_diagonal(d, np.inf)
+    i, j = np.nonzero(d < within_m)
+    return i, j, d[i, j]
+
+
+def radiation(positions: np.ndarray, targets: list[tuple[float, float]], range_m: float = 5.0) -> tuple[np.ndarray, np.ndarray]:
+    """(detected [N] bool, intensity [N] in 0..1): intensity 1/(1 + d^2) of the nearest target within range."""
+    if not targets:
+        n = len(positions)
+        return np.zeros(n, bool), np.zeros(n)
+    t = np.asarray(targets)
+    d = np.sqrt(((positions[:, None, :2] - t[None, :, :]) ** 2).sum(axis=2)).min(axis=1)
+    detected = d <= range_m
+    return detected, np.where(detected, 1.0 / (1.0 + d * d), 0.0)
+
+
+def beacon(positions: np.ndarray, home: tuple[float, float], rng: np.random.Generator | None,
+           p0_db: float = 40.0, exponent: float = 2.0, noise_db: float = 0.0) -> np.ndarray:
+    """Home-beacon signal strength in |dBm| (log-distance model): lower is closer."""
+    d = np.hypot(positions[:, 0] - home[0], positions[:, 1] - home[1])
+    rssi = p0_db + 10.0 * exponent * np.log10(np.maximum(d, 0.1))
+    if noise_db and rng is not None:
+        rssi = rssi + rng.normal(0.0, noise_db, rssi.shape)
+    return rssi
+
+
+def line_of_sight(arena: Arena, a: np.ndarray, b: np.ndarray, step_m: float | None = None) -> np.ndarray:
+    """For segment pairs a[P,2] -> b[P,2]: True where no obstacle cell lies between them."""
+    if len(a) == 0:
+        return np.zeros(0, bool)
+    diff = b - a
+    length = np.hypot(diff[:, 0], diff[:, 1])
+    step = step_m or arena.cell_m / 2
+    k = max(1, int(math.ceil(length.max() / step)))
+    f = (np.arange(1, k) / k)[None, :]                                   # [1, K-1] fractions
+    px = a[:, 0, None] + diff[:, 0, None] * f
+    py = a[:, 1, None] + diff[:, 1, None] * f
+    rows, cols = arena.grid.shape
+    ix = np.clip((px / arena.cell_m).astype(np.int64), 0, cols - 1)
+    iy = np.clip((py / arena.cell_m).astype(np.int64), 0, rows - 1)
+    return ~arena.grid[iy, ix].any(axis=1)

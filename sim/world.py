@@ -1,0 +1,258 @@
+"""The simulated world: arena, physics, robots running Buzz, and the step order.
+
+One control step (``World.step``), after ARGoS: act (wheel commands become
+velocities), physics substeps, media (last step's packets reach robots in range),
+sense (all sensors, vectorised), then control (each robot's Buzz step through
+``buzzpy.robot.Robot.control_step``), then the reporters record what happened.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from buzzpy.bytecode.program import Program
+from buzzpy.robot import Robot
+from buzzpy.sim import bindings, sensors
+from buzzpy.sim.arena import Arena
+from buzzpy.sim.arenas import build
+from buzzpy.sim.comms import RangeMedium
+from buzzpy.sim.physics import Physics
+from buzzpy.sim.robots import KINDS, RADIUS_M, RobotKind
+from buzzpy.sim.scenario import Scenario
+from buzzpy.swarm.counters import TrafficCounters
+from buzzpy.swarm.packet import PacketDecoder
+
+LogSink = Callable[[float, int, str], None]   # (time s, robot id, text)
+
+
+@dataclass
+class SimRobot:
+    rid: int
+    kind: RobotKind
+    robot: Robot
+    act: bindings.Actuators
+    index: int
+
+
+@dataclass
+class Trajectories:
+    """Reporter: every robot's position each ``every`` steps."""
+
+    every: int = 1
+    times: list[float] = field(default_factory=list)
+    positions: list[np.ndarray] = field(default_factory=list)
+
+    def record(self, world: "World") -> None:
+        if world.steps % self.every == 0:
+            self.times.append(world.time_s)
+            self.positions.append(world.poses[:, :2].copy())
+
+
+def random_positions(arena: Arena, n: int, rng: np.random.Generator, clearance_m: float = 0.3) -> list[tuple[float, float]]:
+    """Free, reachable spots anywhere in the arena, at least ``clearance_m`` from walls and each other."""
+    from buzzpy.sim.arena import nearest_free_cell  # noqa: F401 (same clearance rule as home)
+    spots: list[tuple[float, float]] = []
+    free = np.argwhere(~arena.grid)
+    attempts = 0
+    while len(spots) < n and attempts < 100 * n:
+        attempts += 1
+        iy, ix = free[int(rng.integers(len(free)))]
+        x, y = arena.centre_of(int(ix), int(iy))
+        ok = all(arena.is_free(x + ox, y + oy) for ox in (-clearance_m, 0, clearance_m)
+                 for oy in (-clearance_m, 0, clearance_m))
+        if ok and all((x - sx) ** 2 + (y - sy) ** 2 > (2 * clearance_m) ** 2 for sx, sy in spots):
+            spots.append((x, y))
+    if len(spots) < n:
+        raise ValueError(f"no room for {n} robots in the arena")
+    return spots
+
+
+def start_positions(arena: Arena, n: int, spacing_m: float = 0.4) -> list[tuple[float, float]]:
+    """Free spots on a square spiral around home, ``spacing_m`` apart."""
+    hx, hy = arena.home
+    spots, ring = [], 0
+    while len(spots) < n and ring < 200:
+        cells = [(0, 0)] if ring == 0 else (
+            [(dx, -ring) for dx in range(-ring, ring + 1)] + [(ring, dy) for dy in range(-ring + 1, ring + 1)] +
+            [(dx, ring) for dx in range(ring - 1, -ring - 1, -1)] + [(-ring, dy) for dy in range(ring - 1, -ring, -1)])
+        for dx, dy in cells:
+            x, y = hx + dx * spacing_m, hy + dy * spacing_m
+            if all(arena.is_free(x + ox, y + oy) for ox in (-RADIUS_M, RADIUS_M) for oy in (-RADIUS_M, RADIUS_M)):
+                spots.append((x, y))
+                if len(spots) == n:
+                    break
+        ring += 1
+    if len(spots) < n:
+        raise ValueError(f"no room for {n} robots around home")
+    return spots
+
+
+class World:
+    def __init__(self, scenario: Scenario, program: Program, log: LogSink | None = None,
+                 natives: Callable[["World", SimRobot], dict] | None = None, arena: Arena | None = None):
+        self.scenario = scenario
+        self.arena = arena or build(scenario.arena)
+        self.rng = np.random.default_rng(scenario.seed)
+        self.physics = Physics(self.arena, RADIUS_M, scenario.substeps)
+        self.medium = RangeMedium(self.arena, scenario.comm_range_m, scenario.comm_loss, scenario.line_of_sight,
+                                  np.random.default_rng(scenario.seed + 1))
+        self.decoder = PacketDecoder()
+        self.log = log or (lambda t, rid, text: None)
+        self.time_s = 0.0
+        self.steps = 0
+        self.robots: list[SimRobot] = []
+        kinds = [KINDS["guide"]] * scenario.guides + [KINDS["worker"]] * scenario.workers
+        if scenario.placement == "random":
+            spots = random_positions(self.arena, len(kinds), self.rng)
+        else:
+            spots = start_positions(self.arena, len(kinds))
+        for index, (kind, (x, y)) in enumerate(zip(kinds, spots)):
+            yaw = float(self.rng.uniform(-math.pi, math.pi))
+            self.physics.add_robot(x, y, yaw)
+            self.robots.append(self._make_robot(index, kind, program, natives))
+        self.poses = self.physics.poses()
+        # Buzz reads globals only by names compiled into the program, so a sensor whose
+        # global the script never names need not be computed or published.
+        self.used = frozenset(name for name in bindings.SENSOR_GLOBALS if name in set(program.strings))
+        self.packets: dict[int, bytes] = {}
+        self._scans: np.ndarray | None = None
+        self.reporters: list = [Trajectories()]
+        self._readings = self._sense()
+        for r in self.robots:
+            r.robot.start()
+            self._note_error(r)
+
+    # ------------------------------------------------------------ set-up
+    def _make_robot(self, index: int, kind: RobotKind, program: Program, natives) -> SimRobot:
+        rid = index
+        output = lambda text, rid=rid: self.log(self.time_s, rid, text)  # noqa: E731
+        robot = Robot(rid, program, output=output, budget=self.scenario.budget_bytes,
+                      rng_seed=self.scenario.seed * 100_003 + rid, warning=output, decoder=self.decoder)
+        act = bindings.Actuators(self.scenario.max_speed_mps)
+        sim_robot = SimRobot(rid, kind, robot, act, index)
+        bindings.install(robot.vm, kind, act, self.scenario.params, output)
+        if natives is not None:
+            for name, fn in natives(self, sim_robot).items():
+                robot.vm.register(name, fn, raw=True)
+        return sim_robot
+
+    def _note_error(self, r: SimRobot) -> None:
+        if r.robot.error is not None and not getattr(r, "_reported", False):
+            r._reported = True
+            err = r.robot.error
+            self.log(self.time_s, r.rid, f"error: {err.span}: {err.message}" if err.span else f"error: {err.message}")
+
+    # ------------------------------------------------------------ stepping
+    def step(self) -> None:
+        dt = self.scenario.dt_s
+        motion = np.array([r.act.motion() for r in self.robots]) if self.robots else np.zeros((0, 2))
+        self.physics.drive(motion[:, 0], motion[:, 1], self.poses[:, 2])
+        self.physics.advance(dt)
+        self.poses = self.physics.poses()
+        self.time_s += dt
+        self.steps += 1
+        inboxes = self.medium.deliver(self.poses, self.packets, [r.rid for r in self.robots])
+        self.decoder.new_step()
+        self._readings = self._sense()
+        packets: dict[int, bytes] = {}
+        for r, inbox, readings in zip(self.robots, inboxes, self._readings):
+            def publish(robot, r=r, readings=readings):
+                bindings.publish(robot.vm, r.kind, r.act, readings)
+            packet = r.robot.control_step(inbox, before_step=publish)
+            self._note_error(r)
+            if packet is not None:
+                packets[r.rid] = packet
+        self.packets = packets
+        for reporter in self.reporters:
+            reporter.record(self)
+
+    def _sense(self) -> list[dict]:
+        poses = self.poses
+        n = len(poses)
+        noise = self.scenario.noise
+        near = sensors.close_pairs(poses, 2.0 + 2 * RADIUS_M + 0.1)
+        pairs = (near[0], near[1])
+        out: list[dict] = [{} for _ in range(n)]
+        if "pose" in self.used:
+            for k, p in enumerate(poses.tolist()):
+                out[k]["pose"] = tuple(p)
+        if "wheels" in self.used:
+            for k in range(n):
+                out[k]["wheels"] = True
+        if "pose" in self.used and noise.get("pose_m"):
+            jitter = self.rng.normal(0.0, noise["pose_m"], (n, 2))
+            for k in range(n):
+                x, y, yaw = out[k]["pose"]
+                out[k]["pose"] = (x + jitter[k, 0], y + jitter[k, 1], yaw)
+
+        def wanted(device: str) -> np.ndarray:
+            if device not in self.used:
+                return np.zeros(n, dtype=bool)
+            return np.array([r.kind.has(device) for r in self.robots], dtype=bool)
+
+        def fill(device: str, values) -> None:
+            for k in np.flatnonzero(wanted(device)).tolist():
+                out[k][device] = values[k] if not isinstance(values, tuple) else (values[0][k], values[1][k])
+
+        if wanted("proximity").any():
+            spec = sensors.RangerSpec(sensors.IR.angles, 0.0, sensors.IR.max_m, noise.get("proximity_m", 0.0))
+            fill("proximity", sensors.rangers(self.arena, poses, spec, RADIUS_M, pairs, self.rng))
+        if wanted("ultrasound").any():
+            spec = sensors.RangerSpec(sensors.ULTRASOUND.angles, sensors.ULTRASOUND.min_m, sensors.ULTRASOUND.max_m,
+                                      noise.get("ultrasound_m", 0.0))
+            fill("ultrasound", sensors.rangers(self.arena, poses, spec, RADIUS_M, pairs, self.rng))
+        if wanted("radiation").any():
+            fill("radiation", sensors.radiation(poses, self.arena.targets))
+        if wanted("beacon").any():
+            fill("beacon", sensors.beacon(poses, self.arena.home, self.rng, noise_db=noise.get("beacon_db", 0.0)))
+        lidar_robots = np.flatnonzero(wanted("lidar"))
+        if len(lidar_robots):
+            every = max(1, int(round(self.scenario.step_hz / self.scenario.lidar_hz)))
+            if self._scans is None or self.steps % every == 0:
+                self._scans = self._lidar(poses, lidar_robots, self.robots[int(lidar_robots[0])].kind)
+            for row, k in enumerate(lidar_robots.tolist()):
+                out[k]["lidar"] = self._scans[row]
+        return out
+
+    def _lidar(self, poses: np.ndarray, who: np.ndarray, kind: RobotKind) -> np.ndarray:
+        angles = poses[who, 2, None] + (2 * math.pi * np.arange(kind.lidar_rays) / kind.lidar_rays)[None, :]
+        d = sensors.cast_rays(self.arena, poses[who, :2], angles, RADIUS_M, kind.lidar_range_m)
+        i, j, _ = sensors.close_pairs(poses, kind.lidar_range_m + 2 * RADIUS_M)
+        keep = np.isin(i, who)
+        if keep.any():
+            # other robots block the scan: rows of the scanners first, then every robot as a body
+            row_of = {k: n for n, k in enumerate(who.tolist())}
+            scanner_rows = np.array([row_of[k] for k in i[keep].tolist()])
+            bodies = np.vstack([poses[who, :2], poses[:, :2]])
+            ray_angles = np.vstack([angles, np.zeros((len(poses), angles.shape[1]))])
+            occl = sensors.robot_occlusion(bodies, ray_angles, RADIUS_M, kind.lidar_range_m, RADIUS_M,
+                                           (scanner_rows, j[keep] + len(who)))
+            d = np.minimum(d, occl[:len(who)])
+        noise = self.scenario.noise.get("lidar_m", 0.0)
+        if noise:
+            d = d + self.rng.normal(0.0, noise, d.shape)
+        return d
+
+    # ------------------------------------------------------------ queries
+    def robot_positions(self) -> np.ndarray:
+        return self.poses[:, :2]
+
+    def all_stopped(self) -> bool:
+        return all(r.act.stopped or not r.robot.alive for r in self.robots)
+
+    def errors(self) -> list[tuple[int, str]]:
+        return [(r.rid, r.robot.error.message) for r in self.robots if r.robot.error is not None]
+
+    def traffic(self) -> TrafficCounters:
+        total = TrafficCounters()
+        for r in self.robots:
+            total.add(r.robot.counters)
+        return total
+
+    def stop(self) -> None:
+        for r in self.robots:
+            r.robot.stop()
+
