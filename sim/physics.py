@@ -2,9 +2,11 @@
 
 Static geometry is the arena grid merged into few rectangles (plus exact circles
 for forest trees); robots are dynamic circles with infinite moment of inertia, so
-collisions push them around but never spin them: a differential drive sets each
-robot's forward speed and turn rate every control step. Poses are read and
-velocities written in bulk with ``pymunk.batch``.
+collisions push them around but never spin them. Each robot is pulled by a
+kinematic control body through a pivot joint of limited force (as ARGoS's 2-D
+engine drives its robots): the control body moves at the commanded velocity, and
+a wall or another robot simply outpushes the joint, so even walls thinner than a
+robot hold. Poses are read in bulk with ``pymunk.batch``.
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ import pymunk.batch as batch
 from buzzpy.sim.arena import Arena
 
 ROBOT_MASS_KG = 0.54
+DRIVE_FORCE_N = 12.0   # the most the wheels can push: 0.54 kg reaches 0.75 m/s in about 0.03 s
 
 
 def merge_rectangles(grid: np.ndarray) -> list[tuple[int, int, int, int]]:
@@ -48,8 +51,12 @@ class Physics:
         self.substeps = substeps
         self.radius = radius_m
         self.bodies: list[pymunk.Body] = []
+        self.controls: list[pymunk.Body] = []
         self._add_static(arena)
-        self._layout = batch.get_body_layout(batch.BodyFields.POSITION | batch.BodyFields.ANGLE)
+        self._fields = batch.BodyFields.BODY_ID | batch.BodyFields.POSITION | batch.BodyFields.ANGLE
+        self._layout = batch.get_body_layout(self._fields)
+        self._rows: np.ndarray | None = None    # where each robot's record sits in a batch read
+        self._ids: np.ndarray | None = None
 
     def _add_static(self, arena: Arena) -> None:
         c = arena.cell_m
@@ -78,8 +85,15 @@ class Physics:
         shape = pymunk.Circle(body, self.radius)
         shape.friction = 0.3
         shape.elasticity = 0.0
-        self.space.add(body, shape)
+        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        control.position = (x, y)
+        joint = pymunk.PivotJoint(control, body, (0, 0), (0, 0))
+        joint.max_bias = 0.0          # match velocities only; never yank the robot back to the control body
+        joint.max_force = DRIVE_FORCE_N
+        self.space.add(body, shape, control, joint)
         self.bodies.append(body)
+        self.controls.append(control)
+        self._rows = None
         return len(self.bodies) - 1
 
     def poses(self) -> np.ndarray:
@@ -88,19 +102,23 @@ class Physics:
         if n == 0:
             return np.zeros((0, 3))
         buf = batch.Buffer()
-        batch.get_space_bodies(self.space, batch.BodyFields.POSITION | batch.BodyFields.ANGLE, buf)
+        batch.get_space_bodies(self.space, self._fields, buf)
+        ids = np.frombuffer(buf.int_buf(), dtype=np.int64)
+        if self._rows is None or len(ids) != len(self._ids) or not np.array_equal(ids, self._ids):
+            # records come in the space's own order (control bodies interleaved): find ours by id
+            row_of = {int(body_id): row for row, body_id in enumerate(ids.tolist())}
+            self._rows = np.array([row_of[b.id] for b in self.bodies])
+            self._ids = ids.copy()
         data = np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, self._layout.float_stride)
-        return data[:n, [1, 2, 0]]  # packed as angle, x, y; dynamic bodies first, in insertion order
+        return data[self._rows][:, [1, 2, 0]]  # packed as angle, x, y
 
     def drive(self, forward_mps: np.ndarray, turn_radps: np.ndarray, yaw: np.ndarray) -> None:
-        """Set every robot's velocity from its forward speed and turn rate."""
-        vel = np.empty((len(self.bodies), 3))  # packed as vx, vy, angular velocity
-        vel[:, 0] = forward_mps * np.cos(yaw)
-        vel[:, 1] = forward_mps * np.sin(yaw)
-        vel[:, 2] = turn_radps
-        upd = batch.Buffer()
-        upd.set_float_buf(vel.tobytes())
-        batch.set_space_bodies(self.space, batch.BodyFields.VELOCITY | batch.BodyFields.ANGULAR_VELOCITY, upd)
+        """Command every robot's forward speed (along its heading) and turn rate."""
+        vx = (forward_mps * np.cos(yaw)).tolist()
+        vy = (forward_mps * np.sin(yaw)).tolist()
+        for control, body, x, y, w in zip(self.controls, self.bodies, vx, vy, turn_radps.tolist()):
+            control.velocity = (x, y)
+            body.angular_velocity = w
 
     def advance(self, dt: float) -> None:
         h = dt / self.substeps

@@ -1,8 +1,13 @@
 """``buzzpy run X.bzz``: run one script on a swarm of robots.
 
-Without physics (the swarm harness): ``--robots N --topology line|ring|grid|full|random
---steps S [--seed K] [--loss P] [--latency L] [--budget BYTES]``. Every ``log`` line is
-printed as ``[step S] robot ID: TEXT``, then a summary of the traffic counters.
+In the simulator (the default): ``[--scenario S.toml] [--arena urban|maze|forest|empty|FILE.map]
+[--size 15|30|60|120] [--guides N] [--workers N] [--seed K] [--time-limit SEC] [--param K=V]
+[--json run.json] [--render run.png] [--video run.gif]``; every ``log`` line is printed as
+``[T s] robot ID: TEXT``, then the outcome and the traffic.
+
+Without physics (the swarm harness), when ``--topology`` or ``--robots`` is given:
+``--robots N --topology line|ring|grid|full|random --steps S [--seed K] [--loss P]
+[--latency L] [--budget BYTES]``; log lines read ``[step S] robot ID: TEXT``.
 """
 from __future__ import annotations
 
@@ -14,17 +19,33 @@ from buzzpy.errors import BuzzError
 
 
 def add_arguments(p) -> None:
-    p.add_argument("script", help="the .bzz script every robot runs")
-    p.add_argument("--robots", type=int, default=10, help="number of robots, ids 0..N-1 (default 10)")
-    p.add_argument("--topology", default="line", choices=["line", "ring", "grid", "full", "random"],
-                   help="who hears whom (default line; random = random geometric graph)")
-    p.add_argument("--steps", type=int, default=100, help="control steps to run (default 100)")
-    p.add_argument("--seed", type=int, default=0, help="seed of losses, positions and math.rng (default 0)")
-    p.add_argument("--loss", type=float, default=0.0, help="probability that a packet is lost (default 0)")
-    p.add_argument("--latency", type=int, default=1, help="steps before a packet is heard (default 1)")
-    p.add_argument("--budget", type=int, default=500, help="bytes per robot per step (default 500)")
-    p.add_argument("--quiet", action="store_true", help="do not print log lines")
-    p.add_argument("--json", metavar="FILE", help="write the traffic counters of every robot here")
+    p.add_argument("script", nargs="?", help="the .bzz script every robot runs (or the scenario's script)")
+    sim = p.add_argument_group("simulator")
+    sim.add_argument("--scenario", metavar="S.toml", help="a scenario file; the flags below override it")
+    sim.add_argument("--arena", help="urban, maze, forest, empty, or a MovingAI .map file (default urban)")
+    sim.add_argument("--size", type=float, help="arena side in metres: 15, 30, 60 or 120 (default 30)")
+    sim.add_argument("--guides", type=int, help="number of guide robots")
+    sim.add_argument("--workers", type=int, help="number of worker robots")
+    sim.add_argument("--targets", type=int, help="number of targets on the border (default 1, in a corner)")
+    sim.add_argument("--time-limit", type=float, metavar="SEC", help="simulated seconds (default 3.33 h)")
+    sim.add_argument("--placement", choices=["home", "random"], help="start packed at home or spread out")
+    sim.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                     help="a scenario parameter, given to the script as a global (repeatable)")
+    sim.add_argument("--render", metavar="PNG", help="draw the arena, trajectories and final positions")
+    sim.add_argument("--video", metavar="GIF", help="write an animation of the run")
+    sim.add_argument("--no-progress", action="store_true", help="do not show progress on long runs")
+    harness = p.add_argument_group("swarm harness (no physics)")
+    harness.add_argument("--robots", type=int, help="number of robots, ids 0..N-1")
+    harness.add_argument("--topology", choices=["line", "ring", "grid", "full", "random"],
+                         help="who hears whom (default line; random = random geometric graph)")
+    harness.add_argument("--steps", type=int, default=100, help="control steps to run (default 100)")
+    harness.add_argument("--loss", type=float, default=0.0, help="probability that a packet is lost (default 0)")
+    harness.add_argument("--latency", type=int, default=1, help="steps before a packet is heard (default 1)")
+    common = p.add_argument_group("both")
+    common.add_argument("--seed", type=int, help="seed of the run (default 0)")
+    common.add_argument("--budget", type=int, help="bytes per robot per step (default 500)")
+    common.add_argument("--quiet", action="store_true", help="do not print log lines")
+    common.add_argument("--json", metavar="FILE", help="write the run record (or the traffic counters) here")
 
 
 def summary_lines(harness) -> list[str]:
@@ -43,8 +64,21 @@ def summary_lines(harness) -> list[str]:
 
 
 def run(args) -> int:
+    if args.topology is not None or args.robots is not None:
+        return run_harness(args)
+    return run_simulation(args)
+
+
+def run_harness(args) -> int:
     from buzzpy.compiler.driver import compile_file
     from buzzpy.harness import graph_harness
+    if args.script is None:
+        print("buzzpy run: which script? (buzzpy run X.bzz --robots N ...)", file=sys.stderr)
+        return 2
+    args.robots = 10 if args.robots is None else args.robots
+    args.topology = args.topology or "line"
+    args.seed = args.seed or 0
+    args.budget = 500 if args.budget is None else args.budget
     if args.robots < 1 or args.steps < 0 or args.budget < 8 or not 0 <= args.loss <= 1 or args.latency < 1:
         print("buzzpy run: need --robots >= 1, --steps >= 0, --budget >= 8, 0 <= --loss <= 1, --latency >= 1",
               file=sys.stderr)
@@ -71,3 +105,89 @@ def run(args) -> int:
             json.dump({"steps": harness.step_count, "errors": harness.errors,
                        "robots": {rid: r.counters.as_dict() for rid, r in harness.robots.items()}}, f, indent=1)
     return 1 if harness.errors else 0
+
+
+def _parse_param(text: str):
+    key, sep, raw = text.partition("=")
+    if not sep or not key.isidentifier():
+        raise ValueError(f"--param wants KEY=VALUE, not {text!r}")
+    for convert in (int, float):
+        try:
+            return key, convert(raw)
+        except ValueError:
+            pass
+    return key, raw
+
+
+def build_scenario(args):
+    """The scenario from --scenario and the flags (flags win)."""
+    from buzzpy.sim.scenario import Scenario
+    scenario = Scenario.from_toml(args.scenario) if args.scenario else Scenario(guides=2, workers=10)
+    changes = {}
+    if args.script:
+        changes["script"] = args.script
+    for flag, field in (("arena", "arena_kind"), ("size", "arena_size_m"), ("targets", "arena_targets"),
+                        ("guides", "guides"), ("workers", "workers"), ("time_limit", "time_limit_s"),
+                        ("placement", "placement"), ("budget", "budget_bytes")):
+        value = getattr(args, flag)
+        if value is not None:
+            changes[field] = value
+    if args.seed is not None:
+        changes["seed"] = args.seed
+        changes["arena_seed"] = args.seed
+    if args.param:
+        changes["params"] = {**scenario.params, **dict(_parse_param(p) for p in args.param)}
+    scenario = scenario.with_changes(**changes)
+    if not scenario.script:
+        raise ValueError("which script? give it as 'buzzpy run X.bzz' or as script = ... in the scenario")
+    return scenario
+
+
+def run_simulation(args) -> int:
+    from buzzpy.compiler.driver import compile_file
+    from buzzpy.sim.runner import run_scenario
+    from buzzpy.sim.scenario import ScenarioError
+    try:
+        scenario = build_scenario(args)
+        program = compile_file(scenario.script)
+    except (ScenarioError, ValueError) as err:
+        print(f"buzzpy run: {err}", file=sys.stderr)
+        return 2
+    except BuzzError as err:
+        return report(err)
+    out = ByteWriter(sys.stdout)
+
+    def log(t: float, rid: int, text: str) -> None:
+        if not args.quiet:
+            out.line(f"[{t:.1f} s] robot {rid}: {text}")
+
+    try:
+        result = run_scenario(scenario, program, log=log, progress=not args.no_progress and sys.stderr.isatty(),
+                              render=args.render, video=args.video)
+    except ValueError as err:  # e.g. no room for the robots in this arena
+        print(f"buzzpy run: {err}", file=sys.stderr)
+        return 2
+    out.flush()
+    for line in sim_summary_lines(result):
+        out.line(line)
+    out.flush()
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(result, f, indent=1)
+    failed = result["outcome"]["status"] == "failure" or any(r["error"] for r in result["robots"])
+    return 1 if failed else 0
+
+
+def sim_summary_lines(result: dict) -> list[str]:
+    o, t = result["outcome"], result["traffic"]
+    robots = result["robots"]
+    lines = [f"outcome: {o['status']} ({o['reason']}) after {result['sim_time_s']:.1f} s simulated, "
+             f"{result['wall_time_s']:.1f} s wall ({result['speedup']}x real time)",
+             f"arena {result['arena']['name']}: {len(robots)} robots, cost {sum(r['cost'] for r in robots)}; "
+             f"{t['bytes_sent']} bytes sent, {t['malformed_packets']} malformed packets"]
+    for key, value in result.get("metrics", {}).items():
+        lines.append(f"{key}: {value}")
+    errors = [r for r in robots if r["error"]]
+    if errors:
+        lines.append(f"robots stopped by an error: {', '.join(str(r['id']) for r in errors)}")
+    return lines

@@ -99,3 +99,52 @@ def test_run_reports_a_robot_error_with_its_location(tmp_path):
     p = buzzpy("run", "bad.bzz", "--robots", "3", "--steps", "2", cwd=tmp_path)
     assert p.returncode == 1
     assert "[step 1] robot 2: error: bad.bzz:2:" in p.stdout and "Traceback" not in p.stderr
+
+
+WANDER = """
+function step() {
+  if(proximity[0].value > 0.2) set_wheels(-10.0, 10.0) else set_wheels(30.0, 28.0)
+  if(robot_type == "guide") { if(not said) { said = 1  log("guide at ", pose.position.x) } }
+}
+"""
+
+
+def test_run_in_the_simulator_writes_a_record_and_a_picture(tmp_path):
+    (tmp_path / "wander.bzz").write_text(WANDER)
+    p = buzzpy("run", "wander.bzz", "--arena", "urban", "--size", "15", "--guides", "1", "--workers", "3",
+               "--time-limit", "5", "--seed", "2", "--json", "run.json", "--render", "run.png", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "[0.1 s] robot 0: guide at " in p.stdout
+    assert "outcome: completed (time limit) after 5.0 s simulated" in p.stdout
+    import json
+    record = json.loads((tmp_path / "run.json").read_text())
+    assert record["steps"] == 50 and len(record["robots"]) == 4
+    assert [r["kind"] for r in record["robots"]] == ["guide", "worker", "worker", "worker"]
+    assert (tmp_path / "run.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_run_reads_a_scenario_file_and_flags_override_it(tmp_path):
+    (tmp_path / "wander.bzz").write_text(WANDER)
+    (tmp_path / "s.toml").write_text(
+        'script = "wander.bzz"\ntime_limit_s = 3\n[arena]\nkind = "forest"\nsize_m = 15\n'
+        '[robots]\nguides = 0\nworkers = 2\n[params]\ngreeting = "hi"\n')
+    p = buzzpy("run", "--scenario", "s.toml", "--workers", "3", "--json", "r.json", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    import json
+    record = json.loads((tmp_path / "r.json").read_text())
+    assert len(record["robots"]) == 3 and record["arena"]["name"] == "forest-15m"
+    assert record["scenario"]["params"] == {"greeting": "hi"}
+    assert all(r["error"] is None for r in record["robots"])
+
+
+def test_a_robot_error_in_the_simulator_fails_the_run(tmp_path):
+    (tmp_path / "bad.bzz").write_text("function step() {\n  x = pose.position.x\n}\n")  # workers have no position
+    p = buzzpy("run", "bad.bzz", "--guides", "0", "--workers", "2", "--time-limit", "1", "--size", "15", cwd=tmp_path)
+    assert p.returncode == 1
+    assert "robot 0: error: bad.bzz:2:" in p.stdout and "expected table, got nil" in p.stdout
+
+
+def test_bad_scenario_is_a_clear_error(tmp_path):
+    (tmp_path / "s.toml").write_text('script = "x.bzz"\nspeed = 3\n')
+    p = buzzpy("run", "--scenario", "s.toml", cwd=tmp_path)
+    assert p.returncode == 2 and "unknown scenario settings: speed" in p.stderr

@@ -1,0 +1,126 @@
+"""Running a scenario to its end: ``run_scenario`` returns the run record.
+
+The loop steps the world until the time limit, until every robot has stopped,
+or until a mission's criteria decide the outcome (a plug-in: any object with
+``check(world) -> Outcome | None`` and ``metrics(world) -> dict``). The record
+is plain data (JSON-ready), so sweeps can run scenarios in other processes.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+from typing import Callable, Protocol
+
+import numpy as np
+
+from buzzpy.sim.scenario import Scenario
+from buzzpy.sim.world import Trajectories, World
+
+
+@dataclass(frozen=True)
+class Outcome:
+    status: str          # "success", "failure", "completed"
+    reason: str          # why the run ended: "time limit", "all robots stopped", "robot errors", ...
+
+
+class Criteria(Protocol):
+    def check(self, world: World) -> Outcome | None: ...
+
+    def metrics(self, world: World) -> dict: ...
+
+
+def _trajectory_every(scenario: Scenario, max_points: int = 4000) -> int:
+    return max(1, int(math.ceil(scenario.time_limit_s * scenario.step_hz / max_points)))
+
+
+def _progress_printer(stream=sys.stderr, every_s: float = 2.0) -> Callable[[World, float], None]:
+    last = [time.perf_counter()]
+
+    def show(world: World, started: float) -> None:
+        now = time.perf_counter()
+        if now - last[0] < every_s:
+            return
+        last[0] = now
+        limit = world.scenario.time_limit_s
+        speed = world.time_s / max(now - started, 1e-9)
+        stream.write(f"\r  t = {world.time_s:8.1f} s of {limit:.0f} s ({100 * world.time_s / limit:5.1f} %), "
+                     f"{speed:6.1f}x real time ")
+        stream.flush()
+
+    return show
+
+
+def run_world(world: World, criteria: Criteria | None = None, progress: bool = False) -> tuple[Outcome, float]:
+    """Step until the run ends; returns the outcome and the wall time it took."""
+    scenario = world.scenario
+    started = time.perf_counter()
+    show = _progress_printer() if progress else None
+    max_steps = int(round(scenario.time_limit_s * scenario.step_hz))
+    outcome = None
+    while outcome is None:
+        world.step()
+        if criteria is not None:
+            outcome = criteria.check(world)
+        if outcome is None and world.robots and all(not r.robot.alive for r in world.robots):
+            outcome = Outcome("failure", "robot errors")
+        if outcome is None and world.all_stopped():
+            outcome = Outcome("completed", "all robots stopped")
+        if outcome is None and world.steps >= max_steps:
+            outcome = Outcome("completed" if criteria is None else "failure", "time limit")
+        if show is not None:
+            show(world, started)
+    if show is not None:
+        sys.stderr.write("\n")
+    world.stop()
+    return outcome, time.perf_counter() - started
+
+
+def record(world: World, outcome: Outcome, wall_s: float, criteria: Criteria | None = None) -> dict:
+    traj = next((r for r in world.reporters if isinstance(r, Trajectories)), None)
+    travelled = np.zeros(len(world.robots))
+    if traj is not None and len(traj.positions) > 1:
+        path = np.stack(traj.positions)                     # [T, N, 2]
+        travelled = np.hypot(*np.diff(path, axis=0).transpose(2, 0, 1)).sum(axis=0)
+    traffic = world.traffic()
+    return {
+        "scenario": world.scenario.to_dict(),
+        "arena": {"name": world.arena.name, "size_m": world.arena.size_m, "home": list(world.arena.home),
+                  "targets": [list(t) for t in world.arena.targets]},
+        "outcome": {"status": outcome.status, "reason": outcome.reason},
+        "sim_time_s": round(world.time_s, 6),
+        "steps": world.steps,
+        "wall_time_s": round(wall_s, 3),
+        "speedup": round(world.time_s / wall_s, 1) if wall_s > 0 else None,
+        "robots": [{"id": r.rid, "kind": r.kind.name, "cost": r.kind.cost,
+                    "final": [round(v, 3) for v in world.poses[r.index].tolist()],
+                    "distance_m": round(float(travelled[r.index]), 2),
+                    "error": r.robot.error.message if r.robot.error else None} for r in world.robots],
+        "traffic": traffic.as_dict(),
+        "metrics": criteria.metrics(world) if criteria is not None else {},
+    }
+
+
+def run_scenario(scenario: Scenario, program=None, log=None, criteria: Criteria | None = None,
+                 progress: bool = False, render: str | None = None, video: str | None = None) -> dict:
+    """Run one scenario and return its record; optionally draw it and animate it."""
+    from buzzpy.compiler.driver import compile_file
+    program = program or compile_file(scenario.script)
+    world = World(scenario, program, log=log)
+    world.reporters[0].every = _trajectory_every(scenario)
+    frames = None
+    if video:
+        from buzzpy.sim.view import FrameRecorder
+        frames = FrameRecorder(every=max(1, int(scenario.step_hz)))
+        world.reporters.append(frames)
+    outcome, wall = run_world(world, criteria, progress)
+    result = record(world, outcome, wall, criteria)
+    if render:
+        from buzzpy.sim.view import render_png
+        render_png(world, render, title=f"{world.arena.name}: {outcome.status} ({outcome.reason}), "
+                                        f"t = {world.time_s:.0f} s")
+    if video and frames is not None:
+        from buzzpy.sim.view import render_gif
+        render_gif(world, frames, video)
+    return result

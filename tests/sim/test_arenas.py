@@ -1,0 +1,106 @@
+"""Arenas: the MovingAI loader, tiling and cropping, generators, home, targets, sealed pockets."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from buzzpy.sim.arena import reachable_from, target_angles
+from buzzpy.sim.arenas import ArenaSpec, build
+from buzzpy.sim.maps import MapFormatError, read_movingai, scale_to
+from tests.conftest import NO_SHARED, SHARED
+
+MAPS = SHARED / "maps" if SHARED else None
+needs_maps = pytest.mark.skipif(MAPS is None or not MAPS.is_dir(), reason=NO_SHARED)
+
+
+def write_map(path, rows, header=None):
+    h, w = len(rows), len(rows[0])
+    path.write_text((header or f"type octile\nheight {h}\nwidth {w}\nmap\n") + "\n".join(rows) + "\n")
+    return str(path)
+
+
+def test_map_characters_and_orientation(tmp_path):
+    path = write_map(tmp_path / "tiny.map", ["@..T", ".GS.", "W..O"])
+    grid = read_movingai(path)
+    # row 0 of the file is the north edge: it becomes the last row of the grid
+    assert grid.tolist() == [[False, False, False, True], [False, False, False, False], [True, False, False, True]]
+
+
+@pytest.mark.parametrize("rows, header, words", [
+    (["..", ".."], "type octile\nheight 3\nwidth 2\nmap\n", "2 map rows"),
+    (["...", ".."], "type octile\nheight 2\nwidth 3\nmap\n", "2 columns"),
+    (["..", ".x"], None, "unknown map character 'x'"),
+    (["..", ".."], "type octile\nheight two\nwidth 2\nmap\n", "integer"),
+])
+def test_malformed_maps_are_clear_errors(tmp_path, rows, header, words):
+    path = write_map(tmp_path / "bad.map", rows, header)
+    with pytest.raises(MapFormatError, match=words):
+        read_movingai(path)
+
+
+def test_a_map_file_without_its_grid_is_a_clear_error(tmp_path):
+    path = tmp_path / "header_only.map"
+    path.write_text("type octile\nheight 2\nwidth 2\n")
+    with pytest.raises(MapFormatError, match="no 'map' line"):
+        read_movingai(str(path))
+
+
+def test_a_line_that_is_not_a_header_is_a_clear_error(tmp_path):
+    path = write_map(tmp_path / "bad.map", ["..", ".."], "type octile\nheight 2\nwidth 2\n")
+    with pytest.raises(MapFormatError, match="bad.map:4: expected 'type octile'"):
+        read_movingai(path)
+
+
+def test_tiling_and_cropping_sizes():
+    grid = np.zeros((256, 256), dtype=bool)
+    for size, cells in ((15, 128), (30, 256), (60, 512), (120, 1024)):
+        scaled, cell = scale_to(grid, size)
+        assert scaled.shape == (cells, cells)
+        assert math.isclose(scaled.shape[0] * cell, size)
+
+
+@needs_maps
+@pytest.mark.parametrize("name", ["street/Berlin_0_256.map", "street/Paris_1_512.map", "maze/maze512-32-0.map"])
+@pytest.mark.parametrize("size", [15, 30, 60, 120])
+def test_shared_maps_build_into_connected_arenas(name, size):
+    arena = build(ArenaSpec(str(MAPS / name), size))
+    assert math.isclose(arena.size_m, size)
+    reach = reachable_from(arena.grid, arena.cell_of(*arena.home))
+    assert reach.sum() == arena.free_cells()          # unreachable pockets were sealed
+    assert arena.free_cells() > 0.4 * arena.grid.size  # and tiles are joined, not sealed off
+    assert all(arena.is_free(*t) for t in arena.targets)
+
+
+@pytest.mark.parametrize("kind", ["urban", "maze", "forest", "empty"])
+def test_generated_arenas_are_seeded_and_reachable(kind):
+    a, b = build(ArenaSpec(kind, 30, seed=4)), build(ArenaSpec(kind, 30, seed=4))
+    assert np.array_equal(a.grid, b.grid)
+    reach = reachable_from(a.grid, a.cell_of(*a.home))
+    assert reach.sum() == a.free_cells()
+    assert a.is_free(*a.home) and all(a.is_free(*t) for t in a.targets)
+    if kind != "empty":
+        assert not np.array_equal(a.grid, build(ArenaSpec(kind, 30, seed=5)).grid)
+
+
+def test_forest_density_is_an_area_fraction():
+    arena = build(ArenaSpec("forest", 30, seed=2, options={"density": 0.1, "radius_m": 0.2}))
+    covered = sum(math.pi * r * r for _, _, r in arena.cylinders) / 30 ** 2
+    assert 0.08 <= covered <= 0.1
+
+
+def test_home_at_centre_and_targets_on_the_border_at_the_papers_angles():
+    arena = build(ArenaSpec("empty", 30, targets=4))
+    assert np.allclose(arena.home, (15, 15), atol=0.1)
+    bearings = [math.degrees(math.atan2(y - 15, x - 15)) % 360 for x, y in arena.targets]
+    assert np.allclose(bearings, [0, 180, 90, 270], atol=1.0)
+    assert all(max(abs(x - 15), abs(y - 15)) > 13 for x, y in arena.targets)
+    one = build(ArenaSpec("empty", 30, targets=1)).targets[0]
+    assert one[0] > 28 and one[1] > 28  # a single target sits in a corner
+    assert target_angles(8)[4:] == [45.0, 135.0, 225.0, 315.0]
+
+
+def test_unknown_arena_kind_is_a_clear_error():
+    with pytest.raises(ValueError, match="unknown arena 'moon'"):
+        build(ArenaSpec("moon", 30))
