@@ -102,12 +102,30 @@ def record(world: World, outcome: Outcome, wall_s: float, criteria: Criteria | N
     }
 
 
+MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow")
+
+
+def mission_host_for(scenario: Scenario, program):
+    """The cleanup mission's host when the scenario asks for it (or the script names its natives)."""
+    wanted = scenario.mission
+    if wanted is None:
+        wanted = any(name in program.strings for name in MISSION_NATIVES)
+    if not wanted:
+        return None
+    from buzzpy.sim.mission import MissionHost, MissionParams
+    return MissionHost(MissionParams(workers_needed=int(scenario.params.get("workers_needed", 10))))
+
+
 def run_scenario(scenario: Scenario, program=None, log=None, criteria: Criteria | None = None,
                  progress: bool = False, render: str | None = None, video: str | None = None) -> dict:
     """Run one scenario and return its record; optionally draw it and animate it."""
     from buzzpy.compiler.driver import compile_file
     program = program or compile_file(scenario.script)
-    world = World(scenario, program, log=log)
+    host = mission_host_for(scenario, program)
+    world = World(scenario, program, log=log, natives=host.natives if host else None)
+    if host is not None:
+        host.attach(world)
+        criteria = criteria or host
     world.reporters[0].every = _trajectory_every(scenario)
     frames = None
     if video:

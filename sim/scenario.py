@@ -50,6 +50,7 @@ class Scenario:
     budget_bytes: int = 500
     max_speed_mps: float = 0.75
     substeps: int = 5
+    mission: bool | None = None                 # the cleanup mission's natives and criteria; None: if the script uses them
     placement: str = "home"                     # "home": packed around home; "random": anywhere reachable
     lidar_hz: float = 5.0                       # guides' scan rate (the last scan is kept between scans)
     noise: dict = field(default_factory=dict)   # proximity_m, ultrasound_m, beacon_db, lidar_m, pose_m

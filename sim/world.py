@@ -120,10 +120,28 @@ class World:
         self.packets: dict[int, bytes] = {}
         self._scans: np.ndarray | None = None
         self.reporters: list = [Trajectories()]
+        self.hooks: list = []    # objects with before_control(world): run after sensing, before the robots' steps
         self._readings = self._sense()
+        self.started = False
+
+    def require(self, devices) -> None:
+        """Compute these devices even if the script never names their globals (natives read them)."""
+        self.used = self.used | frozenset(devices)
+        self._readings = self._sense()
+
+    def start(self) -> None:
+        """Run every robot's top-level code and init(); done by the first step if not before."""
+        if self.started:
+            return
+        self.started = True
         for r in self.robots:
             r.robot.start()
             self._note_error(r)
+
+    @property
+    def readings(self) -> list[dict]:
+        """This step's sensor readings, by robot index."""
+        return self._readings
 
     # ------------------------------------------------------------ set-up
     def _make_robot(self, index: int, kind: RobotKind, program: Program, natives) -> SimRobot:
@@ -147,6 +165,7 @@ class World:
 
     # ------------------------------------------------------------ stepping
     def step(self) -> None:
+        self.start()
         dt = self.scenario.dt_s
         motion = np.array([r.act.motion() for r in self.robots]) if self.robots else np.zeros((0, 2))
         self.physics.drive(motion[:, 0], motion[:, 1], self.poses[:, 2])
@@ -157,6 +176,8 @@ class World:
         inboxes = self.medium.deliver(self.poses, self.packets, [r.rid for r in self.robots])
         self.decoder.new_step()
         self._readings = self._sense()
+        for hook in self.hooks:
+            hook.before_control(self)
         packets: dict[int, bytes] = {}
         for r, inbox, readings in zip(self.robots, inboxes, self._readings):
             def publish(robot, r=r, readings=readings):
@@ -214,12 +235,17 @@ class World:
             if self._scans is None or self.steps % every == 0:
                 self._scans = self._lidar(poses, lidar_robots, self.robots[int(lidar_robots[0])].kind)
             for row, k in enumerate(lidar_robots.tolist()):
-                out[k]["lidar"] = self._scans[row]
+                out[k]["lidar"] = self._scans[1][row]
+                out[k]["lidar_static"] = self._scans[0][row]
         return out
 
-    def _lidar(self, poses: np.ndarray, who: np.ndarray, kind: RobotKind) -> np.ndarray:
+    def _lidar(self, poses: np.ndarray, who: np.ndarray, kind: RobotKind) -> tuple[np.ndarray, np.ndarray]:
+        """(scans of the static world, scans that other robots also block), both [len(who), rays].
+
+        Mapping uses the first: a guide's map keeps walls, not the robots that pass by."""
         angles = poses[who, 2, None] + (2 * math.pi * np.arange(kind.lidar_rays) / kind.lidar_rays)[None, :]
-        d = sensors.cast_rays(self.arena, poses[who, :2], angles, RADIUS_M, kind.lidar_range_m)
+        static = sensors.cast_rays(self.arena, poses[who, :2], angles, RADIUS_M, kind.lidar_range_m)
+        d = static
         i, j, _ = sensors.close_pairs(poses, kind.lidar_range_m + 2 * RADIUS_M)
         keep = np.isin(i, who)
         if keep.any():
@@ -233,8 +259,9 @@ class World:
             d = np.minimum(d, occl[:len(who)])
         noise = self.scenario.noise.get("lidar_m", 0.0)
         if noise:
-            d = d + self.rng.normal(0.0, noise, d.shape)
-        return d
+            jitter = self.rng.normal(0.0, noise, d.shape)
+            static, d = static + jitter, d + jitter
+        return static, d
 
     # ------------------------------------------------------------ queries
     def robot_positions(self) -> np.ndarray:

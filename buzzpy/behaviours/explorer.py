@@ -1,0 +1,193 @@
+"""A guide's navigation: frontier exploration with a preferred direction, and going to
+a point (home, a target) on its known map (research/MISSION.md §3).
+
+Frontier utility for guide i with preferred direction theta_i:
+    U(f) = w_g size(f)/size_max - w_d path(f)/L - w_h |f - home|/L + w_p cos(angle(f - home) - theta_i)
+           - w_o sum_j exp(-|f - g_j|^2 / R^2)
+where g_j are the other guides' goals. Paths are planned on the known-free map with
+obstacles inflated by the robot's radius plus a margin (unknown cells cost extra when
+going somewhere, and are not entered when exploring), and followed by pure pursuit with
+the paper's obstacle potential.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from buzzpy.behaviours.grid import OccupancyGrid
+from buzzpy.behaviours.planning import cost_field, inflate, path_to, shortcut
+from buzzpy.behaviours.sgba import wrap
+
+
+@dataclass(frozen=True)
+class Params:
+    cell_m: float = 0.2
+    inflate_m: float = 0.15          # robot radius + margin
+    speed_mps: float = 0.6
+    turn_radps: float = 1.5
+    lookahead_m: float = 0.5
+    goal_tol_m: float = 0.3
+    replan_s: float = 5.0
+    w_gain: float = 1.0
+    w_dist: float = 1.0
+    w_home: float = 0.2
+    w_pref: float = 0.5
+    w_others: float = 1.0
+    others_radius_m: float = 3.0
+    potential_m: float = 0.5         # the paper's obstacle potential: d_t = 0.5 m, k = 0.2
+    potential_k: float = 0.2
+    unknown_cost: float = 5.0
+
+
+@dataclass
+class Explorer:
+    size_m: float
+    home: tuple[float, float]
+    preferred_rad: float
+    params: Params = field(default_factory=Params)
+
+    def __post_init__(self) -> None:
+        self.grid = OccupancyGrid(self.size_m, self.params.cell_m)
+        self.path: list[tuple[float, float]] = []
+        self.goal: tuple[float, float] | None = None
+        self.destination: tuple[float, float] | None = None   # set by go_to
+        self.planned_at = -math.inf
+        self.exhausted = False
+        self.stuck_since: float | None = None
+
+    # ---------------------------------------------------------------- map
+    def observe(self, x: float, y: float, yaw: float, scan: np.ndarray, max_m: float) -> None:
+        self.grid.integrate_scan(x, y, yaw, np.asarray(scan, dtype=float), max_m)
+
+    def _blocked(self, unknown_blocks: bool) -> np.ndarray:
+        g = self.grid
+        blocked = inflate(g.occupied(), max(1, int(math.ceil(self.params.inflate_m / g.cell_m))))
+        if unknown_blocks:
+            blocked |= ~g.known()
+        return blocked
+
+    # ---------------------------------------------------------------- exploring
+    def choose_frontier(self, x: float, y: float, others: list[tuple[float, float]]) -> tuple[float, float] | None:
+        p, g = self.params, self.grid
+        start = g.cell(x, y)
+        clusters = g.frontiers()
+        if not clusters:
+            return None
+        blocked = self._blocked(unknown_blocks=True)
+        field_ = cost_field(blocked, start)
+        size_max = max(len(c) for c in clusters)
+        hx, hy = self.home
+        best, best_u = None, -math.inf
+        for c in clusters:
+            # the reachable cell of the cluster nearest its centroid
+            costs = field_[c[:, 1], c[:, 0]]
+            ok = np.isfinite(costs)
+            if not ok.any():
+                # an inflated wall may cover the frontier itself: judge it from the cells beside it
+                costs = np.array([_near_cost(field_, cx, cy) for cx, cy in c.tolist()])
+                ok = np.isfinite(costs)
+                if not ok.any():
+                    continue
+            cx, cy = c[:, 0].mean(), c[:, 1].mean()
+            cand = c[ok]
+            k = int(np.argmin((cand[:, 0] - cx) ** 2 + (cand[:, 1] - cy) ** 2))
+            fx, fy = g.centre(int(cand[k, 0]), int(cand[k, 1]))
+            path_m = float(costs[ok][k]) * g.cell_m
+            u = (p.w_gain * len(c) / size_max - p.w_dist * path_m / self.size_m
+                 - p.w_home * math.hypot(fx - hx, fy - hy) / self.size_m
+                 + p.w_pref * math.cos(math.atan2(fy - hy, fx - hx) - self.preferred_rad)
+                 - p.w_others * sum(math.exp(-((fx - ox) ** 2 + (fy - oy) ** 2) / p.others_radius_m ** 2)
+                                    for ox, oy in others))
+            if u > best_u:
+                best, best_u = (fx, fy), u
+        return best
+
+    def explore_step(self, x: float, y: float, yaw: float, t: float, near: list[float],
+                     others: list[tuple[float, float]] = ()) -> tuple[float, float]:
+        """(forward, turn) toward the best frontier; (0, 0) and ``exhausted`` when none is left."""
+        p = self.params
+        need_plan = (not self.path or self.goal is None or t - self.planned_at > p.replan_s
+                     or math.hypot(x - self.goal[0], y - self.goal[1]) < p.goal_tol_m)
+        if need_plan:
+            self.planned_at = t
+            goal = self.choose_frontier(x, y, list(others))
+            if goal is None:
+                # finished only when no frontier is left at all; unreachable ones may open up
+                self.exhausted = not self.grid.frontiers()
+                self.path = []
+                self.goal = None
+                return (0.0, 0.0) if self.exhausted else (0.0, self.params.turn_radps / 2)
+            self.exhausted = False
+            self.goal = goal
+            self.path = self._plan(x, y, goal, unknown_blocks=False)
+            if not self.path:
+                self.goal = None
+                return 0.0, p.turn_radps / 2
+        return self._follow(x, y, yaw, near, p.speed_mps)
+
+    # ---------------------------------------------------------------- going places
+    def go_to_step(self, x: float, y: float, yaw: float, t: float, dest: tuple[float, float], near: list[float],
+                   speed_mps: float | None = None, tolerance_m: float | None = None) -> tuple[float, float, bool]:
+        """(forward, turn, arrived) along a path to ``dest`` on the known map; arrived within
+        ``tolerance_m`` (default: the goal tolerance)."""
+        p = self.params
+        if math.hypot(x - dest[0], y - dest[1]) < (tolerance_m or p.goal_tol_m):
+            self.path = []
+            return 0.0, 0.0, True
+        if self.destination != dest or not self.path or t - self.planned_at > p.replan_s:
+            self.destination = dest
+            self.planned_at = t
+            self.path = self._plan(x, y, dest, unknown_blocks=False)
+            if not self.path:
+                return 0.0, p.turn_radps / 2, False
+        v, w = self._follow(x, y, yaw, near, speed_mps or p.speed_mps)
+        return v, w, False
+
+    def _plan(self, x: float, y: float, goal: tuple[float, float], unknown_blocks: bool) -> list[tuple[float, float]]:
+        g = self.grid
+        blocked = self._blocked(unknown_blocks)
+        extra = np.where(g.known(), 0.0, self.params.unknown_cost)
+        gx, gy = g.cell(*goal)
+        blocked[gy, gx] = False
+        field_ = cost_field(blocked, g.cell(x, y), extra_cost=extra)
+        cells = path_to(field_, (gx, gy))
+        if cells is None:
+            return []
+        cells = shortcut(cells, blocked)
+        return [g.centre(cx, cy) for cx, cy in cells[1:]] or [goal]
+
+    def _follow(self, x: float, y: float, yaw: float, near: list[float], speed: float) -> tuple[float, float]:
+        """Pure pursuit to the path, plus a repulsive turn from obstacles nearer than d_t."""
+        p = self.params
+        while len(self.path) > 1 and math.hypot(self.path[0][0] - x, self.path[0][1] - y) < p.lookahead_m:
+            self.path.pop(0)
+        tx, ty = self.path[0]
+        if len(self.path) == 1 and math.hypot(tx - x, ty - y) < p.goal_tol_m:
+            self.path = []
+            return 0.0, 0.0
+        err = wrap(math.atan2(ty - y, tx - x) - yaw)
+        w = max(-p.turn_radps, min(p.turn_radps, 2.5 * err))
+        v = speed * max(0.0, math.cos(err)) ** 2
+        # obstacle potential phi(d) = k d^3 / (2|d|) for d < d_t, from the 8 proximity directions
+        push = 0.0
+        for k, d in enumerate(near):
+            if d < p.potential_m:
+                angle = math.radians(45 * k)
+                strength = p.potential_k * (p.potential_m - d) ** 2 / (2 * max(d, 0.02)) * 10
+                push -= math.sin(angle) * strength
+                if abs(wrap(angle)) < math.pi / 3:
+                    v *= max(0.2, d / p.potential_m)
+        return v, max(-p.turn_radps, min(p.turn_radps, w + push))
+
+
+def _near_cost(field_: np.ndarray, x: int, y: int) -> float:
+    rows, cols = field_.shape
+    best = math.inf
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            nx, ny = x + dx, y + dy
+            if 0 <= nx < cols and 0 <= ny < rows:
+                best = min(best, field_[ny, nx])
+    return best

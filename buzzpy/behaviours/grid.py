@@ -1,0 +1,130 @@
+"""A guide's occupancy grid, built from its lidar and merged with other guides' maps.
+
+Cells hold int8 log-odds: > 0 occupied, < 0 free, 0 unknown (clamped to +-10). A scan
+marks the cells along each ray free and the hit cell occupied. ``frontiers`` finds the
+known-free cells next to unknown ones, grouped 8-connected (Yamauchi 1997).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+FREE_STEP, OCC_STEP, CLAMP = -1, 3, 10
+
+
+@dataclass
+class OccupancyGrid:
+    size_m: float
+    cell_m: float = 0.2
+
+    def __post_init__(self) -> None:
+        n = int(math.ceil(self.size_m / self.cell_m))
+        self.logodds = np.zeros((n, n), dtype=np.int8)
+        self.changed = np.zeros((n, n), dtype=bool)   # cells changed since the last map exchange
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.logodds.shape
+
+    def cell(self, x: float, y: float) -> tuple[int, int]:
+        n = self.logodds.shape[0]
+        return min(max(int(x / self.cell_m), 0), n - 1), min(max(int(y / self.cell_m), 0), n - 1)
+
+    def centre(self, ix: int, iy: int) -> tuple[float, float]:
+        return (ix + 0.5) * self.cell_m, (iy + 0.5) * self.cell_m
+
+    def free(self) -> np.ndarray:
+        return self.logodds < 0
+
+    def occupied(self) -> np.ndarray:
+        return self.logodds > 0
+
+    def known(self) -> np.ndarray:
+        return self.logodds != 0
+
+    def integrate_scan(self, x: float, y: float, yaw: float, ranges: np.ndarray, max_m: float) -> None:
+        """Update from one 360-degree scan taken at (x, y, yaw); ray 0 ahead, counter-clockwise."""
+        n_rays = len(ranges)
+        angles = yaw + 2 * math.pi * np.arange(n_rays) / n_rays
+        hit = ranges < max_m - 1e-6
+        dist = np.minimum(ranges, max_m)
+        step = self.cell_m / 2
+        k = int(math.ceil(max_m / step))
+        ts = step * np.arange(k)
+        along = ts[None, :] < dist[:, None] - step                   # [R, K] free samples
+        px = x + np.cos(angles)[:, None] * ts[None, :]
+        py = y + np.sin(angles)[:, None] * ts[None, :]
+        n = self.logodds.shape[0]
+        ix = np.clip((px / self.cell_m).astype(np.int64), 0, n - 1)
+        iy = np.clip((py / self.cell_m).astype(np.int64), 0, n - 1)
+        free_cells = np.zeros_like(self.changed)
+        free_cells[iy[along], ix[along]] = True
+        hx = np.clip(((x + np.cos(angles[hit]) * dist[hit]) / self.cell_m).astype(np.int64), 0, n - 1)
+        hy = np.clip(((y + np.sin(angles[hit]) * dist[hit]) / self.cell_m).astype(np.int64), 0, n - 1)
+        occ_cells = np.zeros_like(self.changed)
+        occ_cells[hy, hx] = True
+        free_cells &= ~occ_cells
+        lo = self.logodds.astype(np.int16)
+        lo[free_cells] += FREE_STEP
+        lo[occ_cells] += OCC_STEP
+        np.clip(lo, -CLAMP, CLAMP, out=lo)
+        new = lo.astype(np.int8)
+        self.changed |= new != self.logodds
+        self.logodds = new
+
+    def delta(self) -> tuple[np.ndarray, np.ndarray]:
+        """The cells changed since the last call (flat indices, values), for a map exchange."""
+        idx = np.flatnonzero(self.changed)
+        self.changed[:] = False
+        return idx, self.logodds.ravel()[idx].copy()
+
+    def merge(self, idx: np.ndarray, values: np.ndarray) -> None:
+        """Merge another guide's cells: confident occupied wins, then free, then unknown."""
+        flat = self.logodds.ravel()
+        mine = flat[idx]
+        merged = np.where((values > 0) | (mine > 0), np.maximum(mine, values),
+                          np.where((values < 0) | (mine < 0), np.minimum(mine, values), 0)).astype(np.int8)
+        changed = merged != mine
+        flat[idx] = merged
+        self.changed.ravel()[idx[changed]] = True
+
+    def frontiers(self, min_size: int = 3) -> list[np.ndarray]:
+        """Clusters of frontier cells, each an [M, 2] array of (ix, iy), largest first."""
+        free = self.free()
+        unknown = ~self.known()
+        near_unknown = np.zeros_like(free)
+        near_unknown[1:, :] |= unknown[:-1, :]
+        near_unknown[:-1, :] |= unknown[1:, :]
+        near_unknown[:, 1:] |= unknown[:, :-1]
+        near_unknown[:, :-1] |= unknown[:, 1:]
+        cells = free & near_unknown
+        return [c for c in _clusters(cells) if len(c) >= min_size]
+
+    def explored_fraction(self, truth_free: np.ndarray | None = None) -> float:
+        return float(self.known().mean())
+
+
+def _clusters(mask: np.ndarray) -> list[np.ndarray]:
+    """8-connected components of a boolean mask, as arrays of (ix, iy)."""
+    seen = np.zeros_like(mask)
+    rows, cols = mask.shape
+    out = []
+    for iy, ix in np.argwhere(mask).tolist():
+        if seen[iy, ix]:
+            continue
+        stack, members = [(iy, ix)], []
+        seen[iy, ix] = True
+        while stack:
+            y, x = stack.pop()
+            members.append((x, y))
+            for dy in (-1, 0, 1):
+                for dx in (-1, 0, 1):
+                    ny, nx = y + dy, x + dx
+                    if 0 <= ny < rows and 0 <= nx < cols and mask[ny, nx] and not seen[ny, nx]:
+                        seen[ny, nx] = True
+                        stack.append((ny, nx))
+        out.append(np.array(members))
+    out.sort(key=len, reverse=True)
+    return out

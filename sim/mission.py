@@ -1,0 +1,279 @@
+"""The radiation-cleanup mission's host side: natives for the behaviours, the guides'
+map exchange, and the success criteria (research/MISSION.md §1, §3, §4).
+
+``scripts/mission.bzz`` decides what to do; these natives only do it. Each robot uses
+only what its kind has: workers get ranges, heading, radiation, the beacon and
+neighbours; guides also their pose, lidar scans and the map built from them.
+
+Worker natives: ``sgba_explore()``, ``sgba_home()``, ``seek_target()``,
+``seek_neighbor(rid, stop_cm)``, ``follow(rid, stop_cm)``, ``hold()``.
+Guide natives: ``explore()``, ``go_home()``, ``go_to(x, y[, speed])``,
+``seek_target()``, ``follow(rid, stop_cm)``, ``hold()``, ``explored()``.
+"""
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from buzzpy.behaviours.explorer import Explorer, Params as ExplorerParams
+from buzzpy.behaviours.seeking import RadiationSeeker, toward
+from buzzpy.behaviours.sgba import SGBA, fuse
+from buzzpy.sim.runner import Outcome
+from buzzpy.vm.native import expect_int, expect_number
+from buzzpy.vm.values import Table
+
+DEVICES = ("pose", "proximity", "ultrasound", "radiation", "beacon", "lidar")
+
+
+@dataclass
+class MissionParams:
+    workers_needed: int = 10
+    zone_m: float = 5.0
+    home_radius_m: float = 2.0            # a guide this close to home is home
+    map_exchange_every: int = 10          # steps between map merges of guides in range
+    map_bandwidth_cells: int | None = None  # cells per exchange, None = unlimited (as in the paper)
+
+
+@dataclass
+class Detection:
+    time_s: float | None = None
+    by: int | None = None
+
+
+class MissionHost:
+    """Owns the per-robot behaviours and plugs into the World (natives, hook, criteria)."""
+
+    def __init__(self, params: MissionParams | None = None):
+        self.params = params or MissionParams()
+        self.sgba: dict[int, SGBA] = {}
+        self.explorers: dict[int, Explorer] = {}
+        self.seekers: dict[int, RadiationSeeker] = {}
+        self.first_detection = Detection()
+        self.done_at: dict[int, float] = {}
+        self.map_cells_sent = 0
+        self.world = None
+
+    # ------------------------------------------------------------ set-up
+    def attach(self, world) -> None:
+        self.world = world
+        world.require(DEVICES)
+        world.hooks.append(self)
+
+    def natives(self, world, r) -> dict:
+        self.world = world
+        rid, idx = r.rid, r.index
+        self.seekers[rid] = RadiationSeeker(rng=random.Random(world.scenario.seed * 7919 + rid))
+        n_guides = world.scenario.guides
+        if r.kind.name == "guide":
+            angle = 2 * math.pi * rid / max(n_guides, 1) + math.pi / 4
+            self.explorers[rid] = Explorer(world.arena.size_m, world.arena.home, angle, ExplorerParams(
+                speed_mps=min(0.6, world.scenario.max_speed_mps)))
+        else:
+            k = rid - n_guides
+            n_workers = max(world.scenario.workers, 1)
+            self.sgba[rid] = SGBA(preferred_rad=2 * math.pi * k / n_workers + 0.3)
+        act = r.act
+        dt = world.scenario.dt_s
+        r.robot.vm.set_global("n_guides", n_guides)
+        r.robot.vm.set_global("n_workers", world.scenario.workers)
+
+        def reading():
+            return world.readings[idx]
+
+        def ranges():
+            rd = reading()
+            return fuse(rd["proximity"].tolist(), rd["ultrasound"].tolist())
+
+        def near():
+            return np.minimum(reading()["proximity"], 9.0).tolist()
+
+        def drive(v: float, w: float) -> None:
+            from buzzpy.sim.robots import WHEELBASE_M
+            half = w * WHEELBASE_M / 2
+            act.set_wheels((v - half) * 100.0, (v + half) * 100.0)
+
+        def neighbour(vm, rid_) -> tuple[float, float] | None:
+            nb = vm.globals.get("neighbors")
+            poses = nb.d.get("poses") if isinstance(nb, Table) else None
+            entry = poses.d.get(rid_) if isinstance(poses, Table) else None
+            if not isinstance(entry, Table):
+                return None
+            return entry.d["distance"] / 100.0, entry.d["azimuth"]
+
+        def hold(vm, args):
+            drive(0.0, 0.0)
+            return None
+
+        def seek_target(vm, args):
+            rd = reading()
+            _, intensity = rd["radiation"]
+            v, w, close = self.seekers[rid].step(float(intensity), ranges(), dt)
+            drive(v, w)
+            return 1 if close else 0
+
+        def seek_neighbor(vm, args):
+            other, stop_cm = expect_int(args[1]), expect_number(args[2]) if len(args) > 2 else 60.0
+            seen = neighbour(vm, other)
+            if seen is None:
+                drive(0.0, 0.0)
+                return None
+            v, w = toward(seen[0], seen[1], ranges(), stop_cm / 100.0)
+            drive(v, w)
+            return seen[0] * 100.0
+
+        natives = {"hold": hold, "seek_target": seek_target, "seek_neighbor": seek_neighbor,
+                   "follow": seek_neighbor}
+        if r.kind.name == "guide":
+            natives.update(self._guide_natives(world, r, reading, near, drive))
+        else:
+            natives.update(self._worker_natives(world, r, reading, ranges, drive))
+        return natives
+
+    def _worker_natives(self, world, r, reading, ranges, drive) -> dict:
+        sgba, dt = self.sgba[r.rid], world.scenario.dt_s
+
+        def yield_distance(vm) -> float | None:
+            nb = vm.globals.get("neighbors")
+            poses = nb.d.get("poses") if isinstance(nb, Table) else None
+            if not isinstance(poses, Table):
+                return None
+            ahead = [e.d["distance"] / 100.0 for k, e in poses.d.items() if k < r.rid and isinstance(e, Table)]
+            return min(ahead) if ahead else None
+
+        def step_sgba(vm, outbound: bool):
+            if not outbound:
+                sgba.go_inbound()
+            rd = reading()
+            yaw = rd["pose"][2]
+            v, w = sgba.step(ranges(), yaw, dt, float(rd["beacon"]), yield_distance(vm))
+            drive(v, w)
+
+        def sgba_explore(vm, args):
+            step_sgba(vm, True)
+            return vm.new_string(sgba.state)
+
+        def sgba_home(vm, args):
+            if sgba.at_home(float(reading()["beacon"])):
+                drive(0.0, 0.0)
+                return 1
+            step_sgba(vm, False)
+            return 0
+
+        return {"sgba_explore": sgba_explore, "sgba_home": sgba_home}
+
+    def _guide_natives(self, world, r, reading, near, drive) -> dict:
+        ex = self.explorers[r.rid]
+
+        def pose():
+            x, y, yaw = reading()["pose"]
+            return x, y, yaw
+
+        def others():
+            return [e.goal for rid, e in self.explorers.items() if rid != r.rid and e.goal is not None
+                    and self._in_range(world, r.index, rid)]
+
+        def explore(vm, args):
+            x, y, yaw = pose()
+            v, w = ex.explore_step(x, y, yaw, world.time_s, near(), others())
+            drive(v, w)
+            return 0 if ex.exhausted else 1
+
+        def go_to(vm, args):
+            x, y, yaw = pose()
+            dest = (float(expect_number(args[1])), float(expect_number(args[2])))
+            speed = float(expect_number(args[3])) if len(args) > 3 else None
+            v, w, arrived = ex.go_to_step(x, y, yaw, world.time_s, dest, near(), speed)
+            drive(v, w)
+            return 1 if arrived else 0
+
+        def go_home(vm, args):
+            x, y, yaw = pose()
+            v, w, arrived = ex.go_to_step(x, y, yaw, world.time_s, world.arena.home, near(),
+                                          tolerance_m=self.params.home_radius_m)
+            drive(v, w)
+            return 1 if arrived else 0
+
+        def explored(vm, args):
+            return float(ex.grid.known().mean())
+
+        return {"explore": explore, "go_to": go_to, "go_home": go_home, "explored": explored}
+
+    # ------------------------------------------------------------ every step
+    def _in_range(self, world, index: int, other_rid: int) -> bool:
+        other = next(r.index for r in world.robots if r.rid == other_rid)
+        a, b = world.poses[index, :2], world.poses[other, :2]
+        return float(np.hypot(*(a - b))) <= world.scenario.comm_range_m
+
+    def before_control(self, world) -> None:
+        for r, rd in zip(world.robots, world.readings):
+            detected, _ = rd.get("radiation", (False, 0.0))
+            if detected and self.first_detection.time_s is None:
+                self.first_detection = Detection(world.time_s, r.rid)
+        lidar_fresh = world.steps % max(1, int(round(world.scenario.step_hz / world.scenario.lidar_hz))) == 0
+        for r in world.robots:
+            ex = self.explorers.get(r.rid)
+            if ex is not None and (lidar_fresh or world.steps == 1):
+                x, y, yaw = world.readings[r.index]["pose"]
+                ex.observe(x, y, yaw, world.readings[r.index]["lidar_static"], r.kind.lidar_range_m)
+        if world.steps % self.params.map_exchange_every == 0:
+            self._exchange_maps(world)
+
+    def _exchange_maps(self, world) -> None:
+        """Guides within communication range merge their maps (their own channel, not Buzz's)."""
+        guides = [r for r in world.robots if r.rid in self.explorers]
+        for a_i, a in enumerate(guides):
+            for b in guides[a_i + 1:]:
+                if not self._in_range(world, a.index, b.rid):
+                    continue
+                ea, eb = self.explorers[a.rid], self.explorers[b.rid]
+                la, lb = ea.grid.logodds.ravel(), eb.grid.logodds.ravel()
+                differ = np.flatnonzero(la != lb)
+                if self.params.map_bandwidth_cells is not None:
+                    differ = differ[:self.params.map_bandwidth_cells]
+                if len(differ):
+                    va, vb = la[differ].copy(), lb[differ].copy()
+                    ea.grid.merge(differ, vb)
+                    eb.grid.merge(differ, va)
+                    self.map_cells_sent += 2 * len(differ)
+
+    # ------------------------------------------------------------ criteria
+    def workers_in_zone(self, world) -> list[int]:
+        pos = world.poses[:, :2]
+        is_worker = np.array([r.kind.name == "worker" for r in world.robots])
+        counts = []
+        for tx, ty in world.arena.targets:
+            d = np.hypot(pos[:, 0] - tx, pos[:, 1] - ty)
+            counts.append(int(((d <= self.params.zone_m) & is_worker).sum()))
+        return counts
+
+    def check(self, world) -> Outcome | None:
+        if world.steps % 10:
+            return None
+        counts = self.workers_in_zone(world)
+        for k, c in enumerate(counts):
+            if c >= self.params.workers_needed and k not in self.done_at:
+                self.done_at[k] = world.time_s
+        if counts and len(self.done_at) == len(counts):
+            return Outcome("success", "the required workers reached every target")
+        if world.steps >= int(round(world.scenario.time_limit_s * world.scenario.step_hz)) - 10:
+            return Outcome("failure", self._failure_reason(world, counts))
+        return None
+
+    def _failure_reason(self, world, counts) -> str:
+        if self.first_detection.time_s is None:
+            return "no target found"
+        alive = [r for r in world.robots if r.robot.alive]
+        if len(alive) < len(world.robots):
+            return "robot errors"
+        best = max(counts) if counts else 0
+        return f"timeout: {best} of {self.params.workers_needed} workers at the target"
+
+    def metrics(self, world) -> dict:
+        counts = self.workers_in_zone(world)
+        return {"first_detection_s": self.first_detection.time_s, "first_detection_by": self.first_detection.by,
+                "target_done_s": {k: round(v, 1) for k, v in sorted(self.done_at.items())},
+                "workers_at_targets": counts, "map_cells_exchanged": self.map_cells_sent,
+                "guide_map_known": {rid: round(float(e.grid.known().mean()), 3) for rid, e in self.explorers.items()}}
