@@ -21,7 +21,7 @@ LogSink = Callable[[int, int, str], None]  # (step, robot id, text)
 class SwarmHarness:
     def __init__(self, program: Program, n_robots: int, medium: Medium, budget: int = DEFAULT_BUDGET,
                  seed: int = 0, log: LogSink | None = None, natives: dict | None = None,
-                 max_instructions: int | None = None):
+                 max_instructions: int | None = None, setup: Callable[[Robot], None] | None = None):
         self.medium = medium
         self.step_count = 0
         self._log = log or (lambda step, rid, text: None)
@@ -34,6 +34,8 @@ class SwarmHarness:
                                      max_instructions=max_instructions, warning=self._output_of(rid),
                                      decoder=self.decoder)
         for robot in self.robots.values():
+            if setup is not None:
+                setup(robot)  # per-robot globals or natives, before the script's init()
             robot.start()
             self._note_error(robot)
 

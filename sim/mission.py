@@ -52,6 +52,7 @@ class MissionHost:
         self.explorers: dict[int, Explorer] = {}
         self.seekers: dict[int, RadiationSeeker] = {}
         self.first_detection = Detection()
+        self.best_reading: dict[int, tuple[float, float, float]] = {}   # guide -> (intensity, x, y)
         self.done_at: dict[int, float] = {}
         self.map_cells_sent = 0
         self.world = None
@@ -199,7 +200,17 @@ class MissionHost:
         def explored(vm, args):
             return float(ex.grid.known().mean())
 
-        return {"explore": explore, "go_to": go_to, "go_home": go_home, "explored": explored}
+        def target_estimate(vm, args):
+            """Where this guide measured the strongest radiation so far (its own pose then), or nil."""
+            best = self.best_reading.get(r.rid)
+            if best is None:
+                return None
+            for key in ("x", "y"):
+                vm.strings.register(key)
+            return Table({"x": float(np.float32(best[1])), "y": float(np.float32(best[2]))})
+
+        return {"explore": explore, "go_to": go_to, "go_home": go_home, "explored": explored,
+                "target_estimate": target_estimate}
 
     # ------------------------------------------------------------ every step
     def _in_range(self, world, index: int, other_rid: int) -> bool:
@@ -209,9 +220,14 @@ class MissionHost:
 
     def before_control(self, world) -> None:
         for r, rd in zip(world.robots, world.readings):
-            detected, _ = rd.get("radiation", (False, 0.0))
+            detected, intensity = rd.get("radiation", (False, 0.0))
             if detected and self.first_detection.time_s is None:
                 self.first_detection = Detection(world.time_s, r.rid)
+            if detected and r.rid in self.explorers:
+                best = self.best_reading.get(r.rid)
+                if best is None or intensity > best[0]:
+                    x, y, _ = rd["pose"]
+                    self.best_reading[r.rid] = (float(intensity), x, y)
         lidar_fresh = world.steps % max(1, int(round(world.scenario.step_hz / world.scenario.lidar_hz))) == 0
         for r in world.robots:
             ex = self.explorers.get(r.rid)

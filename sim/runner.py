@@ -102,7 +102,8 @@ def record(world: World, outcome: Outcome, wall_s: float, criteria: Criteria | N
     }
 
 
-MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow")
+MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow",
+                   "target_estimate")
 
 
 def mission_host_for(scenario: Scenario, program):

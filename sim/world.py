@@ -70,7 +70,7 @@ def random_positions(arena: Arena, n: int, rng: np.random.Generator, clearance_m
     return spots
 
 
-def start_positions(arena: Arena, n: int, spacing_m: float = 0.4) -> list[tuple[float, float]]:
+def start_positions(arena: Arena, n: int, spacing_m: float = 0.7) -> list[tuple[float, float]]:
     """Free spots on a square spiral around home, ``spacing_m`` apart."""
     hx, hy = arena.home
     spots, ring = [], 0
@@ -108,7 +108,9 @@ class World:
         if scenario.placement == "random":
             spots = random_positions(self.arena, len(kinds), self.rng)
         else:
-            spots = start_positions(self.arena, len(kinds))
+            # workers wait at home, guides must get out: guides take the outer spots
+            inner = start_positions(self.arena, len(kinds))
+            spots = inner[len(kinds) - scenario.guides:] + inner[:len(kinds) - scenario.guides]
         for index, (kind, (x, y)) in enumerate(zip(kinds, spots)):
             yaw = float(self.rng.uniform(-math.pi, math.pi))
             self.physics.add_robot(x, y, yaw)

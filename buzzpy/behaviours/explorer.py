@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from buzzpy.behaviours.grid import OccupancyGrid
-from buzzpy.behaviours.planning import cost_field, inflate, path_to, shortcut
+from buzzpy.behaviours.planning import astar_field, cost_field, inflate, path_to, shortcut
 from buzzpy.behaviours.sgba import wrap
 
 
@@ -39,6 +39,9 @@ class Params:
     potential_m: float = 0.5         # the paper's obstacle potential: d_t = 0.5 m, k = 0.2
     potential_k: float = 0.2
     unknown_cost: float = 5.0
+    min_frontier_cells: int = 3
+    stall_s: float = 15.0            # no progress toward a goal for this long: give it up
+    banned_radius_m: float = 1.5     # and avoid frontiers this close to it
 
 
 @dataclass
@@ -55,7 +58,8 @@ class Explorer:
         self.destination: tuple[float, float] | None = None   # set by go_to
         self.planned_at = -math.inf
         self.exhausted = False
-        self.stuck_since: float | None = None
+        self.banned: list[tuple[float, float]] = []
+        self._progress = (math.inf, 0.0)   # best distance to the goal so far, and when
 
     # ---------------------------------------------------------------- map
     def observe(self, x: float, y: float, yaw: float, scan: np.ndarray, max_m: float) -> None:
@@ -72,14 +76,16 @@ class Explorer:
     def choose_frontier(self, x: float, y: float, others: list[tuple[float, float]]) -> tuple[float, float] | None:
         p, g = self.params, self.grid
         start = g.cell(x, y)
-        clusters = g.frontiers()
+        clusters = g.frontiers(self.params.min_frontier_cells)
         if not clusters:
             return None
         blocked = self._blocked(unknown_blocks=True)
         field_ = cost_field(blocked, start)
+        self._last_field, self._last_blocked = field_, blocked
         size_max = max(len(c) for c in clusters)
         hx, hy = self.home
         best, best_u = None, -math.inf
+        banned = self.banned
         for c in clusters:
             # the reachable cell of the cluster nearest its centroid
             costs = field_[c[:, 1], c[:, 0]]
@@ -94,6 +100,8 @@ class Explorer:
             cand = c[ok]
             k = int(np.argmin((cand[:, 0] - cx) ** 2 + (cand[:, 1] - cy) ** 2))
             fx, fy = g.centre(int(cand[k, 0]), int(cand[k, 1]))
+            if any((fx - bx) ** 2 + (fy - by) ** 2 < p.banned_radius_m ** 2 for bx, by in banned):
+                continue
             path_m = float(costs[ok][k]) * g.cell_m
             u = (p.w_gain * len(c) / size_max - p.w_dist * path_m / self.size_m
                  - p.w_home * math.hypot(fx - hx, fy - hy) / self.size_m
@@ -102,12 +110,20 @@ class Explorer:
                                     for ox, oy in others))
             if u > best_u:
                 best, best_u = (fx, fy), u
+                self._best_cell = (int(cand[k, 0]), int(cand[k, 1]))
         return best
 
     def explore_step(self, x: float, y: float, yaw: float, t: float, near: list[float],
                      others: list[tuple[float, float]] = ()) -> tuple[float, float]:
         """(forward, turn) toward the best frontier; (0, 0) and ``exhausted`` when none is left."""
         p = self.params
+        if self.goal is not None:
+            d = math.hypot(x - self.goal[0], y - self.goal[1])
+            if d < self._progress[0] - 0.2:
+                self._progress = (d, t)
+            elif t - self._progress[1] > p.stall_s:
+                self.banned.append(self.goal)      # we are not getting there: try elsewhere
+                self.goal, self.path = None, []
         need_plan = (not self.path or self.goal is None or t - self.planned_at > p.replan_s
                      or math.hypot(x - self.goal[0], y - self.goal[1]) < p.goal_tol_m)
         if need_plan:
@@ -120,8 +136,10 @@ class Explorer:
                 self.goal = None
                 return (0.0, 0.0) if self.exhausted else (0.0, self.params.turn_radps / 2)
             self.exhausted = False
+            if goal != self.goal:
+                self._progress = (math.inf, t)
             self.goal = goal
-            self.path = self._plan(x, y, goal, unknown_blocks=False)
+            self.path = self._path_from_field(goal)
             if not self.path:
                 self.goal = None
                 return 0.0, p.turn_radps / 2
@@ -145,13 +163,30 @@ class Explorer:
         v, w = self._follow(x, y, yaw, near, speed_mps or p.speed_mps)
         return v, w, False
 
+    def _path_from_field(self, goal: tuple[float, float]) -> list[tuple[float, float]]:
+        """The path to the chosen frontier, read off the field that chose it (no second search)."""
+        g = self.grid
+        cells = path_to(self._last_field, self._best_cell)
+        if cells is None:
+            # the chosen cell was judged from a neighbour: go to that neighbour
+            bx, by = self._best_cell
+            rows, cols = self._last_field.shape
+            around = [(bx + dx, by + dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)
+                      if 0 <= bx + dx < cols and 0 <= by + dy < rows]
+            nearest = min(around, key=lambda c: self._last_field[c[1], c[0]])
+            cells = path_to(self._last_field, nearest)
+            if cells is None:
+                return []
+        cells = shortcut(cells, self._last_blocked)
+        return [g.centre(cx, cy) for cx, cy in cells[1:]] or [goal]
+
     def _plan(self, x: float, y: float, goal: tuple[float, float], unknown_blocks: bool) -> list[tuple[float, float]]:
         g = self.grid
         blocked = self._blocked(unknown_blocks)
         extra = np.where(g.known(), 0.0, self.params.unknown_cost)
         gx, gy = g.cell(*goal)
         blocked[gy, gx] = False
-        field_ = cost_field(blocked, g.cell(x, y), extra_cost=extra)
+        field_ = astar_field(blocked, g.cell(x, y), (gx, gy), extra_cost=extra)
         cells = path_to(field_, (gx, gy))
         if cells is None:
             return []

@@ -19,14 +19,80 @@ STEPS = [(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
 def inflate(blocked: np.ndarray, cells: int) -> np.ndarray:
     """Grow obstacles by ``cells`` in every direction (a square structuring element)."""
     out = blocked.copy()
-    for _ in range(cells):
+    for _ in range(cells):          # one pass along rows, one along columns: a square
         grown = out.copy()
         grown[1:, :] |= out[:-1, :]
         grown[:-1, :] |= out[1:, :]
-        grown[:, 1:] |= out[:, :-1]
-        grown[:, :-1] |= out[:, 1:]
-        out = grown
+        out = grown.copy()
+        out[:, 1:] |= grown[:, :-1]
+        out[:, :-1] |= grown[:, 1:]
     return out
+
+
+def _prepare(blocked: np.ndarray, start: tuple[int, int]) -> np.ndarray:
+    sx, sy = start
+    if blocked[max(sy - 1, 0):sy + 2, max(sx - 1, 0):sx + 2].any():
+        blocked = blocked.copy()   # a robot standing on or beside an inflated cell may still leave it
+        blocked[max(sy - 1, 0):sy + 2, max(sx - 1, 0):sx + 2] = False
+    return blocked
+
+
+def _search(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] | None,
+            extra_cost: np.ndarray | None, max_cost: float) -> np.ndarray:
+    """Dijkstra (no goal) or A* with the octile heuristic (goal), on flat cell indices."""
+    rows, cols = blocked.shape
+    blocked = _prepare(blocked, start)
+    # pad with a blocked border so that neighbours never leave the grid
+    padded = np.ones((rows + 2, cols + 2), dtype=bool)
+    padded[1:-1, 1:-1] = blocked
+    w = cols + 2
+    block = padded.ravel().tolist()
+    extra = None
+    if extra_cost is not None:
+        ep = np.zeros((rows + 2, cols + 2))
+        ep[1:-1, 1:-1] = extra_cost
+        extra = ep.ravel().tolist()
+    inf = math.inf
+    dist = [inf] * len(block)
+    s = (start[1] + 1) * w + start[0] + 1
+    dist[s] = 0.0
+    straight = (1, -1, w, -w)
+    diagonal = ((1 + w, 1, w), (1 - w, 1, -w), (-1 + w, -1, w), (-1 - w, -1, -w))
+    if goal is not None:
+        g = (goal[1] + 1) * w + goal[0] + 1
+        gx, gy = goal[0] + 1, goal[1] + 1
+
+        def h(i: int) -> float:
+            dx, dy = abs(i % w - gx), abs(i // w - gy)
+            return (dx + dy) + (SQRT2 - 2) * min(dx, dy)
+    else:
+        g = -1
+
+        def h(i: int) -> float:
+            return 0.0
+    heap = [(h(s), 0.0, s)]
+    push, pop = heapq.heappush, heapq.heappop
+    while heap:
+        _, c, i = pop(heap)
+        if c > dist[i] or c > max_cost:
+            continue
+        if i == g:
+            break
+        for step in straight:
+            j = i + step
+            if not block[j]:
+                nc = c + 1.0 + (extra[j] if extra is not None else 0.0)
+                if nc < dist[j]:
+                    dist[j] = nc
+                    push(heap, (nc + h(j), nc, j))
+        for step, a, b in diagonal:
+            j = i + step
+            if not block[j] and not block[i + a] and not block[i + b]:   # no corner cutting
+                nc = c + SQRT2 + (extra[j] if extra is not None else 0.0)
+                if nc < dist[j]:
+                    dist[j] = nc
+                    push(heap, (nc + h(j), nc, j))
+    return np.array(dist).reshape(rows + 2, cols + 2)[1:-1, 1:-1]
 
 
 def cost_field(blocked: np.ndarray, start: tuple[int, int], extra_cost: np.ndarray | None = None,
@@ -35,36 +101,20 @@ def cost_field(blocked: np.ndarray, start: tuple[int, int], extra_cost: np.ndarr
 
     ``extra_cost`` adds a per-cell price for entering it (e.g. unknown cells).
     """
-    rows, cols = blocked.shape
-    dist = np.full((rows, cols), np.inf)
-    sx, sy = start
-    if blocked[max(sy - 1, 0):sy + 2, max(sx - 1, 0):sx + 2].any():
-        blocked = blocked.copy()   # a robot standing on or beside an inflated cell may still leave it
-        blocked[max(sy - 1, 0):sy + 2, max(sx - 1, 0):sx + 2] = False
-    dist[sy, sx] = 0.0
-    heap = [(0.0, sx, sy)]
-    block = blocked.tolist()
-    extra = extra_cost.tolist() if extra_cost is not None else None
-    d = dist.tolist()
-    while heap:
-        c, x, y = heapq.heappop(heap)
-        if c > d[y][x] or c > max_cost:
-            continue
-        for dx, dy, step in STEPS:
-            nx, ny = x + dx, y + dy
-            if not (0 <= nx < cols and 0 <= ny < rows) or block[ny][nx]:
-                continue
-            if dx and dy and (block[y][nx] or block[ny][x]):
-                continue  # no corner cutting
-            nc = c + step + (extra[ny][nx] if extra is not None else 0.0)
-            if nc < d[ny][nx]:
-                d[ny][nx] = nc
-                heapq.heappush(heap, (nc, nx, ny))
-    return np.array(d)
+    return _search(blocked, start, None, extra_cost, max_cost)
+
+
+def astar_field(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int],
+                extra_cost: np.ndarray | None = None) -> np.ndarray:
+    """Like ``cost_field`` but stops once ``goal`` is settled (A*): enough for ``path_to(goal)``."""
+    return _search(blocked, start, goal, extra_cost, math.inf)
 
 
 def path_to(field: np.ndarray, goal: tuple[int, int]) -> list[tuple[int, int]] | None:
-    """The cells from the field's start to ``goal`` (descending the cost field), or None."""
+    """The cells from the field's start to ``goal`` (descending the cost field), or None.
+
+    With an A* field, only the cells A* settled are exact; descending from the goal stays
+    among them because every cell on the way has a smaller, settled cost."""
     gx, gy = goal
     if not math.isfinite(field[gy, gx]):
         return None

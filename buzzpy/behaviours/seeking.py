@@ -48,11 +48,14 @@ class RadiationSeeker:
 
 
 def toward(distance_m: float, bearing: float, r: Ranges, stop_m: float, speed_mps: float = 0.4,
-           turn: float = 1.5) -> tuple[float, float]:
-    """Head for something seen at (distance, bearing in the robot frame); stop ``stop_m`` short."""
+           turn: float = 1.5, clear_m: float = 0.15) -> tuple[float, float]:
+    """Head for something seen at (distance, bearing in the robot frame); stop ``stop_m`` short.
+
+    Only obstacles closer than ``clear_m`` deflect it, so that a robot in a packed group
+    can still thread its way out behind the one it follows."""
     if distance_m <= stop_m:
         return 0.0, 0.0
     err = wrap(bearing)
     w = max(-turn, min(turn, 2.0 * err))
     v = speed_mps * max(0.0, math.cos(err)) * min(1.0, (distance_m - stop_m) / 0.5)
-    return avoid(v, w, r)
+    return avoid(v, w, r, clear_m=clear_m)

@@ -1,0 +1,128 @@
+"""Behaviours without the simulator: SGBA transitions, frontiers, planning, map merging."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from buzzpy.behaviours.explorer import Explorer
+from buzzpy.behaviours.grid import OccupancyGrid
+from buzzpy.behaviours.planning import cost_field, inflate, path_to
+from buzzpy.behaviours.sgba import FAR, FORWARD, ROTATE_TO_GOAL, SGBA, WALL_FOLLOWING, Ranges, fuse
+
+OPEN = Ranges(front=FAR + 1, left=FAR + 1, right=FAR + 1, back=FAR + 1)
+
+
+def test_sgba_turns_to_its_preferred_heading_then_drives_forward():
+    bug = SGBA(preferred_rad=1.0)
+    v, w = bug.step(OPEN, heading=0.0, dt=0.1)
+    assert bug.state == ROTATE_TO_GOAL and v == 0 and w > 0
+    bug.step(OPEN, heading=1.0, dt=0.1)
+    assert bug.state == FORWARD
+    v, w = bug.step(OPEN, heading=1.0, dt=0.1)
+    assert v > 0 and abs(w) < 0.1
+
+
+def test_sgba_in_a_corridor_follows_the_nearer_wall_and_leaves_it_when_the_way_is_free():
+    bug = SGBA(preferred_rad=0.0)
+    bug.step(OPEN, 0.0, 0.1)                     # aligned: forward
+    blocked = Ranges(front=0.3, left=0.4, right=1.5, back=FAR + 1)
+    bug.step(blocked, 0.0, 0.1)
+    assert bug.state == WALL_FOLLOWING and bug.direction == -1   # the left wall is nearer: keep it on the left
+    along = Ranges(front=FAR + 1, left=0.3, right=1.5, back=FAR + 1)
+    v, w = bug.step(along, math.pi / 2, 0.1)     # heading along the wall, at the reference distance
+    assert v > 0 and abs(w) < 0.2
+    for _ in range(20):                          # the preferred heading (0) is to the right, the free side
+        bug.step(along, 0.5, 0.1)
+    assert bug.state == ROTATE_TO_GOAL
+
+
+def test_sgba_loop_detection_reverses_the_next_wall_direction():
+    bug = SGBA(preferred_rad=0.0)
+    bug.state, bug.direction = WALL_FOLLOWING, 1
+    bug.hit_point, bug.hit_wanted = (0.0, 0.0), 0.0
+    bug.x, bug.y = -1.0, 0.05                    # came round to the far side of the hit point
+    bug.step(Ranges(front=0.3, left=FAR + 1, right=0.3, back=FAR + 1), math.pi, 0.1)
+    assert bug.reverse_next
+    bug.state = FORWARD
+    bug.step(Ranges(front=0.3, left=1.0, right=0.5, back=FAR + 1), 0.0, 0.1)
+    assert bug.state == WALL_FOLLOWING and bug.direction == -1
+
+
+def test_inbound_gradient_histogram_points_the_way_home():
+    bug = SGBA(preferred_rad=0.0)
+    bug.go_inbound()
+    assert math.isclose(abs(bug.wanted), math.pi)
+    beacon = 60.0
+    bug.state = WALL_FOLLOWING
+    for _ in range(40):                          # along a wall heading north, the beacon improves
+        bug.x, bug.y = 0.0, bug.y + 0.05
+        beacon -= 0.2
+        bug._sample_gradient(math.pi / 2, beacon)
+    assert abs(bug.wanted - math.pi / 2) < 0.3
+
+
+def test_range_fusion_prefers_infrared_up_close_and_ultrasound_beyond():
+    ir = [0.1, math.inf, math.inf, math.inf, 0.2, math.inf, math.inf, math.inf]
+    us = [0.9, math.inf, 1.5, 0.3, math.inf]
+    r = fuse(ir, us)
+    assert (r.front, r.left, r.right, r.back) == (0.1, 1.5, 0.3, 0.2)
+    assert fuse([math.inf] * 8, [math.inf] * 5).front > FAR
+
+
+def small_grid(rows: list[str], cell=1.0) -> OccupancyGrid:
+    """'#' occupied, '.' free, ' ' unknown; the first row is the north edge."""
+    g = OccupancyGrid(len(rows[0]) * cell, cell)
+    for r, line in enumerate(reversed(rows)):
+        for c, ch in enumerate(line):
+            g.logodds[r, c] = {"#": 5, ".": -5, " ": 0}[ch]
+    return g
+
+
+def test_frontiers_are_free_cells_next_to_unknown_grouped_8_connected():
+    g = small_grid(["#######",
+                    "#...  #",
+                    "#...  #",
+                    "#######"])
+    clusters = g.frontiers(min_size=1)
+    assert len(clusters) == 1 and sorted(map(tuple, clusters[0].tolist())) == [(3, 1), (3, 2)]
+
+
+def test_frontier_choice_follows_the_preferred_direction_between_equal_frontiers():
+    # frontier cells need at least 1 cell: min_size=1 for this tiny map
+    rows = ["############",
+            "  ........  ",   # a corridor (3 cells wide: walls are inflated by a cell)
+            "  ........  ",   # whose two ends open onto unknown space
+            "  ........  ",
+            "############"]
+    g = small_grid(rows)
+    assert len(g.frontiers(min_size=1)) == 2
+    for preferred, expect_east in ((0.0, True), (math.pi, False)):
+        ex = Explorer(12.0, home=(6.0, 2.5), preferred_rad=preferred)
+        ex.grid = g
+        ex.params = type(ex.params)(cell_m=1.0, inflate_m=0.1, w_pref=2.0, min_frontier_cells=1)
+        goal = ex.choose_frontier(6.0, 2.5, [])
+        assert (goal[0] > 6.0) == expect_east
+
+
+def test_planning_goes_round_walls_and_reports_unreachable_goals():
+    blocked = np.zeros((5, 7), dtype=bool)
+    blocked[0:4, 3] = True                       # a wall with a gap at the top row
+    field = cost_field(blocked, (0, 0))
+    path = path_to(field, (6, 0))
+    assert path[0] == (0, 0) and path[-1] == (6, 0)
+    assert all(not blocked[y, x] for x, y in path) and any(y == 4 for _, y in path)
+    blocked[4, 3] = True
+    assert path_to(cost_field(blocked, (0, 0)), (6, 0)) is None
+    assert inflate(np.eye(3, dtype=bool), 1).all()
+
+
+def test_a_scan_marks_free_space_and_hits_and_maps_merge():
+    a, b = OccupancyGrid(10.0, 0.5), OccupancyGrid(10.0, 0.5)
+    ranges = np.full(64, 4.0)
+    ranges[0] = 2.0                               # a wall 2 m east of (5, 5)
+    a.integrate_scan(5.0, 5.0, 0.0, ranges, 4.0)
+    assert a.occupied()[10, 14] and a.free()[10, 12] and not a.known()[0, 0]
+    idx, values = a.delta()
+    b.merge(idx, values)
+    assert np.array_equal(a.occupied(), b.occupied()) and np.array_equal(a.free(), b.free())
