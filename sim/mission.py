@@ -20,7 +20,7 @@ import numpy as np
 
 from buzzpy.behaviours.explorer import Explorer, Params as ExplorerParams
 from buzzpy.behaviours.seeking import RadiationSeeker, toward
-from buzzpy.behaviours.sgba import SGBA, fuse
+from buzzpy.behaviours.sgba import FORWARD, ROTATE_TO_GOAL, SGBA, Params as SGBAParams, fuse, wrap
 from buzzpy.sim.runner import Outcome
 from buzzpy.vm.native import expect_int, expect_number
 from buzzpy.vm.values import Table
@@ -51,6 +51,7 @@ class MissionHost:
         self.sgba: dict[int, SGBA] = {}
         self.explorers: dict[int, Explorer] = {}
         self.seekers: dict[int, RadiationSeeker] = {}
+        self.followers: dict[int, SGBA] = {}   # bug-style steering toward a neighbour, round obstacles
         self.first_detection = Detection()
         self.best_reading: dict[int, tuple[float, float, float]] = {}   # guide -> (intensity, x, y)
         self.done_at: dict[int, float] = {}
@@ -67,6 +68,8 @@ class MissionHost:
         self.world = world
         rid, idx = r.rid, r.index
         self.seekers[rid] = RadiationSeeker(rng=random.Random(world.scenario.seed * 7919 + rid))
+        self.followers[rid] = SGBA(preferred_rad=0.0, params=SGBAParams(
+            ref_m=0.25, ahead_m=0.3, leave_clear_m=0.45, speed_mps=0.4, yield_m=0.0))
         n_guides = world.scenario.guides
         if r.kind.name == "guide":
             angle = 2 * math.pi * rid / max(n_guides, 1) + math.pi / 4
@@ -116,14 +119,28 @@ class MissionHost:
             return 1 if close else 0
 
         def seek_neighbor(vm, args):
+            """Go toward neighbour ``rid`` until ``stop_cm`` from it, around obstacles
+            (SGBA with the neighbour's bearing as its heading); returns the distance in cm."""
             other, stop_cm = expect_int(args[1]), expect_number(args[2]) if len(args) > 2 else 60.0
             seen = neighbour(vm, other)
             if seen is None:
                 drive(0.0, 0.0)
                 return None
-            v, w = toward(seen[0], seen[1], ranges(), stop_cm / 100.0)
+            distance, azimuth = seen
+            stop = stop_cm / 100.0
+            if distance <= stop:
+                drive(0.0, 0.0)
+                return distance * 100.0
+            yaw = reading()["pose"][2]
+            bug = self.followers[rid]
+            bug.wanted = wrap(yaw + azimuth)
+            if bug.state in (FORWARD, ROTATE_TO_GOAL) and distance < stop + 0.6:
+                v, w = toward(distance, azimuth, ranges(), stop)   # close by: plain approach
+            else:
+                v, w = bug.step(ranges(), yaw, dt)
+                v *= min(1.0, (distance - stop) / 0.5 + 0.3)
             drive(v, w)
-            return seen[0] * 100.0
+            return distance * 100.0
 
         natives = {"hold": hold, "seek_target": seek_target, "seek_neighbor": seek_neighbor,
                    "follow": seek_neighbor}

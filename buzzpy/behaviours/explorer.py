@@ -191,7 +191,8 @@ class Explorer:
         if cells is None:
             return []
         cells = shortcut(cells, blocked)
-        return [g.centre(cx, cy) for cx, cy in cells[1:]] or [goal]
+        waypoints = [g.centre(cx, cy) for cx, cy in cells[1:-1]]
+        return waypoints + [goal]      # end at the destination itself, not at its cell's centre
 
     def _follow(self, x: float, y: float, yaw: float, near: list[float], speed: float) -> tuple[float, float]:
         """Pure pursuit to the path, plus a repulsive turn from obstacles nearer than d_t."""
