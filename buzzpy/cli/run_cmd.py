@@ -12,6 +12,7 @@ Without physics (the swarm harness), when ``--topology`` or ``--robots`` is give
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 from buzzpy.cli.common import ByteWriter, report
@@ -31,7 +32,9 @@ def add_arguments(p) -> None:
     sim.add_argument("--placement", choices=["home", "random"], help="start packed at home or spread out")
     sim.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                      help="a scenario parameter, given to the script as a global (repeatable)")
-    sim.add_argument("--render", metavar="PNG", help="draw the arena, trajectories and final positions")
+    sim.add_argument("--render", metavar="PNG", help="draw the arena, trajectories and final positions "
+                     "(for the mission, by default SCRIPT-run.png)")
+    sim.add_argument("--no-render", action="store_true", help="do not draw the mission's picture")
     sim.add_argument("--video", metavar="GIF", help="write an animation of the run")
     sim.add_argument("--no-progress", action="store_true", help="do not show progress on long runs")
     harness = p.add_argument_group("swarm harness (no physics)")
@@ -161,15 +164,21 @@ def run_simulation(args) -> int:
         if not args.quiet:
             out.line(f"[{t:.1f} s] robot {rid}: {text}")
 
+    from buzzpy.sim.runner import mission_host_for
+    render = args.render
+    if render is None and not args.no_render and mission_host_for(scenario, program) is not None:
+        render = os.path.splitext(os.path.basename(scenario.script))[0] + "-run.png"
     try:
         result = run_scenario(scenario, program, log=log, progress=not args.no_progress and sys.stderr.isatty(),
-                              render=args.render, video=args.video)
+                              render=render, video=args.video)
     except ValueError as err:  # e.g. no room for the robots in this arena
         print(f"buzzpy run: {err}", file=sys.stderr)
         return 2
     out.flush()
     for line in sim_summary_lines(result):
         out.line(line)
+    if render:
+        out.line(f"picture of the run: {render}")
     out.flush()
     if args.json:
         with open(args.json, "w") as f:

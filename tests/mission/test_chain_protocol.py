@@ -1,0 +1,95 @@
+"""The mission script's chain election and chain movement, through the harness without physics.
+
+Natives stand in for the behaviours: guide 0 finds the target at once and every robot can
+hear every other (a full topology), so what is tested is the Buzz protocol itself: lowest-
+cost election of one worker after another, the chain's end, and the wait/move messages.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from buzzpy.compiler.driver import compile_file
+from buzzpy.harness import graph_harness
+
+MISSION = Path(__file__).resolve().parents[2] / "scripts" / "mission.bzz"
+N_WORKERS = 10
+
+
+class Stand_ins:
+    def __init__(self):
+        self.go_to_calls = 0
+        self.far: set[int] = set()      # followers that report being too far from their parent
+
+    def for_robot(self, robot):
+        vm = robot.vm
+        guide = robot.rid == 0
+        vm.set_global("robot_type", "guide" if guide else "worker")
+        vm.set_global("n_guides", 1)
+        vm.set_global("radiation", {"detected": 1 if guide else 0, "intensity": 0.9})
+        vm.set_global("pose", {"position": {"x": 1.0, "y": 2.0}, "orientation": {"yaw": 0.0}})
+        natives = {
+            "hold": lambda: None,
+            "explore": lambda: 1,
+            "seek_target": lambda: 1,
+            "target_estimate": lambda: {"x": 20.0, "y": 20.0},
+            "go_home": lambda: 1,
+            "go_to": self.go_to,
+            "follow": lambda rid, stop: 150.0 if robot.rid in self.far else 60.0,
+            "sgba_explore": lambda: "forward",
+            "sgba_home": lambda: 1,
+        }
+        for name, fn in natives.items():
+            vm.register(name, fn)
+
+    def go_to(self, x, y, speed):
+        self.go_to_calls += 1
+        return 1 if self.go_to_calls > 30 else 0
+
+
+def run_protocol(stand_ins: Stand_ins, steps: int):
+    harness = graph_harness(compile_file(str(MISSION)), 1 + N_WORKERS, "full", seed=3, setup=stand_ins.for_robot)
+    harness.run(steps)
+    assert harness.errors == []
+    return harness
+
+
+def test_workers_are_elected_one_after_another_into_a_single_chain():
+    h = run_protocol(Stand_ins(), 700)
+    g = {rid: r.vm.globals for rid, r in h.robots.items()}
+    assert g[0]["state"] in ("lead",)
+    workers = [rid for rid in g if rid != 0]
+    assert all(g[w]["state"] == "committed" for w in workers)
+    slots = sorted(g[w]["slot"] for w in workers)
+    assert slots == list(range(1, N_WORKERS + 1))
+    # following parents from the last slot leads back to the guide, through every worker once
+    by_slot = {g[w]["slot"]: w for w in workers}
+    rid, seen = by_slot[N_WORKERS], []
+    while rid != 0:
+        seen.append(rid)
+        rid = g[rid]["parent"]
+    assert sorted(seen) == sorted(workers)
+    assert all(g[rid]["chain_go"] == 1 for rid in g)
+
+
+def test_the_lowest_cost_worker_wins_a_slot():
+    h = run_protocol(Stand_ins(), 700)
+    first = next(rid for rid, r in h.robots.items() if r.vm.globals.get("slot") == 1)
+    # slot 1's cost is the distance to the guide: on the full topology's circle, a neighbour of robot 0
+    costs = {rid: int(h.medium.geometry(rid, 0)[0]) for rid in h.robots if rid != 0}   # bids are whole cm
+    assert costs[first] == min(costs.values())
+    assert first == min(rid for rid, c in costs.items() if c == costs[first])       # ties: the lower id
+
+
+def test_followers_left_behind_make_the_leader_wait_until_they_catch_up():
+    stand_ins = Stand_ins()
+    stand_ins.far = set(range(1, N_WORKERS + 1))   # every follower reports it is too far behind
+    h = run_protocol(stand_ins, 700)
+    leader = h.robots[0].vm.globals
+    assert leader["state"] == "lead" and leader["waiting"] == 1 and leader["arrived"] == 0
+    calls_while_waiting = stand_ins.go_to_calls
+    h.run(50)
+    assert stand_ins.go_to_calls == calls_while_waiting            # it did not move
+    stand_ins.far.clear()                                           # they caught up
+    h.run(60)
+    assert leader["waiting"] == 0 and leader["arrived"] == 1        # it moved on and arrived
+    assert all(r.vm.globals["arrived"] == 1 for r in h.robots.values())   # and everyone heard

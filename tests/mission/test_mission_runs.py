@@ -1,0 +1,38 @@
+"""The mission end to end in the simulator: a small arena, each strategy."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from buzzpy.sim.arenas import ArenaSpec
+from buzzpy.sim.runner import run_scenario
+from buzzpy.sim.scenario import Scenario
+
+MISSION = str(Path(__file__).resolve().parents[2] / "scripts" / "mission.bzz")
+
+
+def mission(strategy: str, guides: int, workers: int, time_limit_s: float, seed: int = 1, kind: str = "urban"):
+    return run_scenario(Scenario(script=MISSION, arena=ArenaSpec(kind, 15, seed=seed), guides=guides, workers=workers,
+                                 seed=seed, params={"strategy": strategy}, time_limit_s=time_limit_s))
+
+
+def test_hierarchical_mission_succeeds_in_a_small_urban_arena():
+    record = mission("hierarchical", 2, 10, 1500)
+    assert record["outcome"] == {"status": "success", "reason": "the required workers reached every target"}
+    m = record["metrics"]
+    assert m["workers_at_targets"][0] >= 10
+    assert m["first_detection_s"] is not None and m["first_detection_s"] <= record["sim_time_s"]
+    assert 0 < m["explored_area"] <= 1
+    assert all(r["error"] is None for r in record["robots"])
+    assert record["traffic"]["malformed_packets"] == 0
+
+
+@pytest.mark.parametrize("strategy, guides, workers", [("egalitarian", 0, 16), ("heterogeneous", 2, 10)])
+def test_other_strategies_end_in_success_or_a_recorded_cause(strategy, guides, workers):
+    record = mission(strategy, guides, workers, 300)
+    outcome = record["outcome"]
+    assert outcome["status"] in ("success", "failure")
+    if outcome["status"] == "failure":
+        assert outcome["reason"] == "no target found" or outcome["reason"].startswith(("timeout", "robot errors"))
+    assert all(r["error"] is None for r in record["robots"])
