@@ -32,7 +32,7 @@ DEVICES = ("pose", "proximity", "ultrasound", "radiation", "beacon", "lidar")
 class MissionParams:
     workers_needed: int = 10
     zone_m: float = 5.0
-    home_radius_m: float = 2.0            # a guide this close to home is home
+    home_radius_m: float = 3.0            # a guide this close to home is home
     map_exchange_every: int = 10          # steps between map merges of guides in range
     map_bandwidth_cells: int | None = None  # cells per exchange, None = unlimited (as in the paper)
 
@@ -142,7 +142,7 @@ class MissionHost:
             yaw = reading()["pose"][2]
             bug = self.followers[rid]
             bug.wanted = wrap(yaw + azimuth)
-            if bug.state in (FORWARD, ROTATE_TO_GOAL) and distance < stop + 0.6:
+            if bug.state in (FORWARD, ROTATE_TO_GOAL) and distance < stop + 0.25:
                 v, w = toward(distance, azimuth, ranges(), stop)   # close by: plain approach
             else:
                 v, w = bug.step(ranges(), yaw, dt)
