@@ -20,7 +20,7 @@ import numpy as np
 
 from buzzpy.behaviours.explorer import Explorer, Params as ExplorerParams
 from buzzpy.behaviours.seeking import RadiationSeeker, toward
-from buzzpy.behaviours.sgba import FORWARD, ROTATE_TO_GOAL, SGBA, Params as SGBAParams, fuse, wrap
+from buzzpy.behaviours.sgba import FORWARD, SGBA, Params as SGBAParams, fuse, wrap
 from buzzpy.sim.runner import Outcome
 from buzzpy.vm.native import expect_int, expect_number
 from buzzpy.vm.values import Table
@@ -52,8 +52,10 @@ class MissionHost:
         self.explorers: dict[int, Explorer] = {}
         self.seekers: dict[int, RadiationSeeker] = {}
         self.followers: dict[int, SGBA] = {}   # bug-style steering toward a neighbour, round obstacles
+        self.approach: dict[int, list] = {}    # per robot: [best distance, when, bug mode until]
         self.first_detection = Detection()
         self.best_reading: dict[int, tuple[float, float, float]] = {}   # guide -> (intensity, x, y)
+        self.ranges_to_source: dict[int, list[tuple[float, float, float]]] = {}  # guide -> [(x, y, d)]
         self.done_at: dict[int, float] = {}
         self.map_cells_sent = 0
         self.world = None
@@ -142,11 +144,19 @@ class MissionHost:
             yaw = reading()["pose"][2]
             bug = self.followers[rid]
             bug.wanted = wrap(yaw + azimuth)
-            if bug.state in (FORWARD, ROTATE_TO_GOAL) and distance < stop + 0.25:
-                v, w = toward(distance, azimuth, ranges(), stop)   # close by: plain approach
-            else:
+            # head straight for it; only after 2 s without getting closer go round obstacles (5 s)
+            now = world.time_s
+            best, since, bug_until = self.approach.setdefault(rid, [distance, now, -1.0])
+            if distance < best - 0.05:
+                self.approach[rid] = [distance, now, bug_until]
+            elif now - since > 2.0 and now > bug_until:
+                self.approach[rid] = [distance, now, now + 5.0]
+                bug.state = FORWARD
+            if now < self.approach[rid][2]:
                 v, w = bug.step(ranges(), yaw, dt)
                 v *= min(1.0, (distance - stop) / 0.5 + 0.3)
+            else:
+                v, w = toward(distance, azimuth, ranges(), stop)
             drive(v, w)
             return distance * 100.0
 
@@ -226,13 +236,15 @@ class MissionHost:
             return float(ex.grid.known().mean())
 
         def target_estimate(vm, args):
-            """Where this guide measured the strongest radiation so far (its own pose then), or nil."""
+            """Where the source is: trilaterated from the distances the intensity gives at the
+            places this guide measured it, else where the reading was strongest; nil if never detected."""
             best = self.best_reading.get(r.rid)
             if best is None:
                 return None
+            x, y = trilaterate(self.ranges_to_source.get(r.rid, [])) or (best[1], best[2])
             for key in ("x", "y"):
                 vm.strings.register(key)
-            return Table({"x": float(np.float32(best[1])), "y": float(np.float32(best[2]))})
+            return Table({"x": float(np.float32(x)), "y": float(np.float32(y))})
 
         return {"explore": explore, "go_to": go_to, "go_home": go_home, "explored": explored,
                 "target_estimate": target_estimate}
@@ -252,10 +264,14 @@ class MissionHost:
             if detected and self.first_detection.time_s is None:
                 self.first_detection = Detection(world.time_s, r.rid)
             if detected and r.rid in self.explorers:
+                x, y, _ = rd["pose"]
                 best = self.best_reading.get(r.rid)
                 if best is None or intensity > best[0]:
-                    x, y, _ = rd["pose"]
                     self.best_reading[r.rid] = (float(intensity), x, y)
+                if intensity > 0:   # intensity 1 / (1 + d^2): the distance to the source
+                    samples = self.ranges_to_source.setdefault(r.rid, [])
+                    if not samples or math.hypot(x - samples[-1][0], y - samples[-1][1]) > 0.3:
+                        samples.append((x, y, math.sqrt(max(1.0 / intensity - 1.0, 0.0))))
         lidar_fresh = world.steps % max(1, int(round(world.scenario.step_hz / world.scenario.lidar_hz))) == 0
         for r in world.robots:
             ex = self.explorers.get(r.rid)
@@ -322,3 +338,18 @@ class MissionHost:
                 "target_done_s": {k: round(v, 1) for k, v in sorted(self.done_at.items())},
                 "workers_at_targets": counts, "map_cells_exchanged": self.map_cells_sent,
                 "guide_map_known": {rid: round(float(e.grid.known().mean()), 3) for rid, e in self.explorers.items()}}
+
+
+def trilaterate(samples: list[tuple[float, float, float]]) -> tuple[float, float] | None:
+    """The point whose distances to the sample positions best match the measured ones
+    (linear least squares), or None with too few or too collinear samples."""
+    if len(samples) < 3:
+        return None
+    pts = np.array(samples[-60:])
+    x0, y0, d0 = pts[0]
+    a = 2 * (pts[1:, :2] - pts[0, :2])
+    b = (pts[1:, 0] ** 2 - x0 ** 2) + (pts[1:, 1] ** 2 - y0 ** 2) - (pts[1:, 2] ** 2 - d0 ** 2)
+    if np.linalg.matrix_rank(a, tol=0.2) < 2:
+        return None
+    solution, *_ = np.linalg.lstsq(a, b, rcond=None)
+    return float(solution[0]), float(solution[1])

@@ -53,7 +53,6 @@ class Trajectories:
 
 def random_positions(arena: Arena, n: int, rng: np.random.Generator, clearance_m: float = 0.3) -> list[tuple[float, float]]:
     """Free, reachable spots anywhere in the arena, at least ``clearance_m`` from walls and each other."""
-    from buzzpy.sim.arena import nearest_free_cell  # noqa: F401 (same clearance rule as home)
     spots: list[tuple[float, float]] = []
     free = np.argwhere(~arena.grid)
     attempts = 0

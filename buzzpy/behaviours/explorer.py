@@ -59,6 +59,7 @@ class Explorer:
         self.planned_at = -math.inf
         self.exhausted = False
         self.banned: list[tuple[float, float]] = []
+        self._go_progress = (math.inf, 0.0)
         self._progress = (math.inf, 0.0)   # best distance to the goal so far, and when
 
     # ---------------------------------------------------------------- map
@@ -151,9 +152,17 @@ class Explorer:
         """(forward, turn, arrived) along a path to ``dest`` on the known map; arrived within
         ``tolerance_m`` (default: the goal tolerance)."""
         p = self.params
-        if math.hypot(x - dest[0], y - dest[1]) < (tolerance_m or p.goal_tol_m):
+        d = math.hypot(x - dest[0], y - dest[1])
+        if d < (tolerance_m or p.goal_tol_m):
             self.path = []
             return 0.0, 0.0, True
+        if self.destination != dest:
+            self._go_progress = (d, t)
+        elif d < self._go_progress[0] - 0.2:
+            self._go_progress = (d, t)
+        elif t - self._go_progress[1] > 2 * p.stall_s:
+            self.path = []
+            return 0.0, 0.0, True       # as close as it gets (the spot itself may be out of reach)
         if self.destination != dest or not self.path or t - self.planned_at > p.replan_s:
             self.destination = dest
             self.planned_at = t
