@@ -30,9 +30,7 @@ def merge_rectangles(grid: np.ndarray) -> list[tuple[int, int, int, int]]:
     for y in range(rows + 1):
         runs = set()
         if y < rows:
-            row = grid[y]
-            x = 0
-            padded = np.concatenate(([False], row, [False]))
+            padded = np.concatenate(([False], grid[y], [False]))
             edges = np.flatnonzero(padded[1:] != padded[:-1])
             runs = {(int(edges[i]), int(edges[i + 1])) for i in range(0, len(edges), 2)}
         for run in list(open_runs):

@@ -1,7 +1,7 @@
 """The compiler's entry points: source text or a file in, Assembly or Program out."""
 from __future__ import annotations
 
-from buzzpy.errors import CompileError, Span
+from buzzpy.errors import CompileError
 from buzzpy.bytecode.assembly import Assembly, assemble
 from buzzpy.bytecode.program import Program
 from buzzpy.compiler import ast

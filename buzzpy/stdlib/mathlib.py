@@ -9,7 +9,7 @@ from buzzpy.numeric import f32, i32
 from buzzpy.stdlib.rng import MersenneTwister
 from buzzpy.vm import ops
 from buzzpy.vm.native import expect_argc, expect_int, expect_number
-from buzzpy.vm.values import Table, type_name
+from buzzpy.vm.values import type_name
 
 NEG_NAN = ops.NEG_NAN
 U32_MAX = 0xFFFFFFFF

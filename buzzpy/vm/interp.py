@@ -14,7 +14,7 @@ from typing import Any
 
 from buzzpy.errors import BuzzRuntimeError
 from buzzpy.bytecode.disasm import decode
-from buzzpy.bytecode.opcodes import Op, ADDRESS_OPS
+from buzzpy.bytecode.opcodes import Op
 from buzzpy.bytecode.program import Program
 from buzzpy.vm import ops
 from buzzpy.vm.values import Closure, NativeClosure, Table, type_name

@@ -6,7 +6,6 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from buzzpy.bytecode.assembly import assemble
 from buzzpy.bytecode.basm import read_basm
 from buzzpy.bytecode.program import Program
-from buzzpy.compiler.driver import compile_source
 from buzzpy.errors import BuzzError
 from buzzpy.vm.api import VM
 

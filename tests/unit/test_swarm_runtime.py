@@ -1,7 +1,6 @@
 """The swarm runtime through the harness: gossip, conflicts, memberships, budgets, bad packets."""
 from __future__ import annotations
 
-import math
 
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -12,7 +11,6 @@ from buzzpy.media import GraphMedium, make_topology
 from buzzpy.robot import Delivery, Robot
 from buzzpy.swarm.codec import Decoding, encode_message, from_wire, message_from_wire, to_wire
 from buzzpy.swarm.messages import Broadcast
-from buzzpy.swarm.packet import build_packet, parse_packet
 from buzzpy.vm.values import Table
 
 
