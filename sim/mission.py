@@ -334,7 +334,8 @@ class MissionHost:
     def metrics(self, world) -> dict:
         counts = self.workers_in_zone(world)
         explored = float((self.visited & self.free_blocks).sum() / max(self.free_blocks.sum(), 1))
-        return {"explored_area": round(explored, 3), "first_detection_s": self.first_detection.time_s, "first_detection_by": self.first_detection.by,
+        first = self.first_detection.time_s
+        return {"explored_area": round(explored, 3), "first_detection_s": None if first is None else round(first, 1), "first_detection_by": self.first_detection.by,
                 "target_done_s": {k: round(v, 1) for k, v in sorted(self.done_at.items())},
                 "workers_at_targets": counts, "map_cells_exchanged": self.map_cells_sent,
                 "guide_map_known": {rid: round(float(e.grid.known().mean()), 3) for rid, e in self.explorers.items()}}
