@@ -241,7 +241,10 @@ class MissionHost:
             best = self.best_reading.get(r.rid)
             if best is None:
                 return None
-            x, y = trilaterate(self.ranges_to_source.get(r.rid, [])) or (best[1], best[2])
+            x, y = best[1], best[2]
+            fix = trilaterate(self.ranges_to_source.get(r.rid, []))
+            if fix is not None and math.hypot(fix[0] - x, fix[1] - y) <= self.params.zone_m:
+                x, y = fix     # a fix farther than the detection range from a reading is wrong
             for key in ("x", "y"):
                 vm.strings.register(key)
             return Table({"x": float(np.float32(x)), "y": float(np.float32(y))})

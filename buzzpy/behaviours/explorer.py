@@ -60,6 +60,7 @@ class Explorer:
         self.exhausted = False
         self.banned: list[tuple[float, float]] = []
         self._go_progress = (math.inf, 0.0)
+        self._last_go = -math.inf
         self._progress = (math.inf, 0.0)   # best distance to the goal so far, and when
 
     # ---------------------------------------------------------------- map
@@ -156,8 +157,10 @@ class Explorer:
         if d < (tolerance_m or p.goal_tol_m):
             self.path = []
             return 0.0, 0.0, True
-        if self.destination != dest:
-            self._go_progress = (d, t)
+        resumed = t - self._last_go > 1.0
+        self._last_go = t
+        if self.destination != dest or resumed:
+            self._go_progress = (d, t)      # a new destination, or resuming after a pause
         elif d < self._go_progress[0] - 0.2:
             self._go_progress = (d, t)
         elif t - self._go_progress[1] > 2 * p.stall_s:
