@@ -58,11 +58,9 @@ class MissionHost:
         self.ranges_to_source: dict[int, list[tuple[float, float, float]]] = {}  # guide -> [(x, y, d)]
         self.done_at: dict[int, float] = {}
         self.map_cells_sent = 0
-        self.world = None
 
     # ------------------------------------------------------------ set-up
     def attach(self, world) -> None:
-        self.world = world
         world.require(DEVICES)
         world.hooks.append(self)
         # explored area: free cells of a coarse grid that some robot has been in
@@ -75,7 +73,6 @@ class MissionHost:
         self.block = k * world.arena.cell_m
 
     def natives(self, world, r) -> dict:
-        self.world = world
         rid, idx = r.rid, r.index
         self.seekers[rid] = RadiationSeeker(rng=random.Random(world.scenario.seed * 7919 + rid))
         self.followers[rid] = SGBA(preferred_rad=0.0, params=SGBAParams(

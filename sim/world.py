@@ -35,6 +35,7 @@ class SimRobot:
     robot: Robot
     act: bindings.Actuators
     index: int
+    error_logged: bool = False
 
 
 @dataclass
@@ -159,8 +160,8 @@ class World:
         return sim_robot
 
     def _note_error(self, r: SimRobot) -> None:
-        if r.robot.error is not None and not getattr(r, "_reported", False):
-            r._reported = True
+        if r.robot.error is not None and not r.error_logged:
+            r.error_logged = True
             err = r.robot.error
             self.log(self.time_s, r.rid, f"error: {err.span}: {err.message}" if err.span else f"error: {err.message}")
 
@@ -265,14 +266,8 @@ class World:
         return static, d
 
     # ------------------------------------------------------------ queries
-    def robot_positions(self) -> np.ndarray:
-        return self.poses[:, :2]
-
     def all_stopped(self) -> bool:
         return all(r.act.stopped or not r.robot.alive for r in self.robots)
-
-    def errors(self) -> list[tuple[int, str]]:
-        return [(r.rid, r.robot.error.message) for r in self.robots if r.robot.error is not None]
 
     def traffic(self) -> TrafficCounters:
         total = TrafficCounters()

@@ -169,7 +169,7 @@ class Explorer:
         if self.destination != dest or not self.path or t - self.planned_at > p.replan_s:
             self.destination = dest
             self.planned_at = t
-            self.path = self._plan(x, y, dest, unknown_blocks=False)
+            self.path = self._plan(x, y, dest)
             if not self.path:
                 return 0.0, p.turn_radps / 2, False
         v, w = self._follow(x, y, yaw, near, speed_mps or p.speed_mps)
@@ -192,9 +192,10 @@ class Explorer:
         cells = shortcut(cells, self._last_blocked)
         return [g.centre(cx, cy) for cx, cy in cells[1:]] or [goal]
 
-    def _plan(self, x: float, y: float, goal: tuple[float, float], unknown_blocks: bool) -> list[tuple[float, float]]:
+    def _plan(self, x: float, y: float, goal: tuple[float, float]) -> list[tuple[float, float]]:
+        """A path on the known map; unknown cells may be crossed at a price."""
         g = self.grid
-        blocked = self._blocked(unknown_blocks)
+        blocked = self._blocked(unknown_blocks=False)
         extra = np.where(g.known(), 0.0, self.params.unknown_cost)
         gx, gy = g.cell(*goal)
         blocked[gy, gx] = False

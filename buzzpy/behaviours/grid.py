@@ -102,9 +102,6 @@ class OccupancyGrid:
         cells = free & near_unknown
         return [c for c in _clusters(cells) if len(c) >= min_size]
 
-    def explored_fraction(self, truth_free: np.ndarray | None = None) -> float:
-        return float(self.known().mean())
-
 
 def _clusters(mask: np.ndarray) -> list[np.ndarray]:
     """8-connected components of a boolean mask, as arrays of (ix, iy)."""
