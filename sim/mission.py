@@ -63,14 +63,6 @@ class MissionHost:
     def attach(self, world) -> None:
         world.require(DEVICES)
         world.hooks.append(self)
-        # explored area: free cells of a coarse grid that some robot has been in
-        self.cell_m = 0.5
-        k = max(1, int(round(self.cell_m / world.arena.cell_m)))
-        rows, cols = world.arena.grid.shape
-        free = ~world.arena.grid[:rows - rows % k, :cols - cols % k]
-        self.free_blocks = free.reshape(rows // k, k, cols // k, k).any(axis=(1, 3))
-        self.visited = np.zeros_like(self.free_blocks)
-        self.block = k * world.arena.cell_m
 
     def natives(self, world, r) -> dict:
         rid, idx = r.rid, r.index
@@ -256,9 +248,6 @@ class MissionHost:
         return float(np.hypot(*(a - b))) <= world.scenario.comm_range_m
 
     def before_control(self, world) -> None:
-        ix = np.clip((world.poses[:, 0] / self.block).astype(int), 0, self.visited.shape[1] - 1)
-        iy = np.clip((world.poses[:, 1] / self.block).astype(int), 0, self.visited.shape[0] - 1)
-        self.visited[iy, ix] = True
         for r, rd in zip(world.robots, world.readings):
             detected, intensity = rd.get("radiation", (False, 0.0))
             if detected and self.first_detection.time_s is None:
@@ -333,9 +322,8 @@ class MissionHost:
 
     def metrics(self, world) -> dict:
         counts = self.workers_in_zone(world)
-        explored = float((self.visited & self.free_blocks).sum() / max(self.free_blocks.sum(), 1))
         first = self.first_detection.time_s
-        return {"explored_area": round(explored, 3), "first_detection_s": None if first is None else round(first, 1), "first_detection_by": self.first_detection.by,
+        return {"first_detection_s": None if first is None else round(first, 1), "first_detection_by": self.first_detection.by,
                 "target_done_s": {k: round(v, 1) for k, v in sorted(self.done_at.items())},
                 "workers_at_targets": counts, "map_cells_exchanged": self.map_cells_sent,
                 "guide_map_known": {rid: round(float(e.grid.known().mean()), 3) for rid, e in self.explorers.items()}}

@@ -52,13 +52,17 @@ def _progress_printer(stream=sys.stderr, every_s: float = 2.0) -> Callable[[Worl
     return show
 
 
-def run_world(world: World, criteria: Criteria | None = None, progress: bool = False) -> tuple[Outcome, float]:
-    """Step until the run ends; returns the outcome and the wall time it took."""
+def run_world(world: World, criteria: Criteria | None = None, progress: bool = False,
+              wall_limit_s: float | None = None) -> tuple[Outcome, float]:
+    """Step until the run ends; returns the outcome and the wall time it took.
+    ``wall_limit_s`` bounds the wall time (checked every simulated second), so one
+    pathological run cannot hold a sweep's worker forever."""
     scenario = world.scenario
     started = time.perf_counter()
     show = _progress_printer() if progress else None
     max_steps = int(round(scenario.time_limit_s * scenario.step_hz))
     outcome = None
+    check_every = max(1, int(scenario.step_hz))
     while outcome is None:
         world.step()
         if criteria is not None:
@@ -69,6 +73,9 @@ def run_world(world: World, criteria: Criteria | None = None, progress: bool = F
             outcome = Outcome("completed", "all robots stopped")
         if outcome is None and world.steps >= max_steps:
             outcome = Outcome("completed" if criteria is None else "failure", "time limit")
+        if (outcome is None and wall_limit_s is not None and world.steps % check_every == 0
+                and time.perf_counter() - started > wall_limit_s):
+            outcome = Outcome("failure", f"wall time limit ({wall_limit_s:g} s)")
         if show is not None:
             show(world, started)
     if show is not None:
@@ -98,8 +105,14 @@ def record(world: World, outcome: Outcome, wall_s: float, criteria: Criteria | N
                     "distance_m": round(float(travelled[r.index]), 2),
                     "error": r.robot.error.message if r.robot.error else None} for r in world.robots],
         "traffic": traffic.as_dict(),
-        "metrics": criteria.metrics(world) if criteria is not None else {},
+        "metrics": {**run_metrics(world), **(criteria.metrics(world) if criteria is not None else {})},
     }
+
+
+def run_metrics(world: World, window_s: float = 60.0) -> dict:
+    """The metrics every run has, mission or not: coverage, neighbours, cost."""
+    return {**world.coverage.metrics(world.time_s, window_s), **world.neighbours.metrics(),
+            "robot_cost": sum(r.kind.cost for r in world.robots)}
 
 
 MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow",
@@ -118,7 +131,8 @@ def mission_host_for(scenario: Scenario, program):
 
 
 def run_scenario(scenario: Scenario, program=None, log=None, criteria: Criteria | None = None,
-                 progress: bool = False, render: str | None = None, video: str | None = None) -> dict:
+                 progress: bool = False, render: str | None = None, video: str | None = None,
+                 wall_limit_s: float | None = None) -> dict:
     """Run one scenario and return its record; optionally draw it and animate it."""
     from buzzpy.compiler.driver import compile_file
     program = program or compile_file(scenario.script)
@@ -133,7 +147,7 @@ def run_scenario(scenario: Scenario, program=None, log=None, criteria: Criteria 
         from buzzpy.sim.view import FrameRecorder
         frames = FrameRecorder(every=max(1, int(scenario.step_hz)))
         world.reporters.append(frames)
-    outcome, wall = run_world(world, criteria, progress)
+    outcome, wall = run_world(world, criteria, progress, wall_limit_s)
     result = record(world, outcome, wall, criteria)
     if render:
         from buzzpy.sim.view import render_png

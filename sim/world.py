@@ -19,6 +19,7 @@ from buzzpy.sim import bindings, sensors
 from buzzpy.sim.arena import Arena
 from buzzpy.sim.arenas import build
 from buzzpy.sim.comms import RangeMedium
+from buzzpy.sim.metrics import CoverageReporter, NeighbourReporter
 from buzzpy.sim.physics import Physics
 from buzzpy.sim.robots import KINDS, RADIUS_M, RobotKind
 from buzzpy.sim.scenario import Scenario
@@ -121,7 +122,9 @@ class World:
         self.used = frozenset(name for name in bindings.SENSOR_GLOBALS if name in set(program.strings))
         self.packets: dict[int, bytes] = {}
         self._scans: np.ndarray | None = None
-        self.reporters: list = [Trajectories()]
+        self.coverage = CoverageReporter(self)
+        self.neighbours = NeighbourReporter(self)
+        self.reporters: list = [Trajectories(), self.coverage, self.neighbours]
         self.hooks: list = []    # objects with before_control(world): run after sensing, before the robots' steps
         self._readings = self._sense()
         self.started = False

@@ -13,6 +13,8 @@ COMMANDS = {
     "disasm": ("buzzpy.cli.disasm_cmd", "disassemble .bo bytecode to .basm text"),
     "exec": ("buzzpy.cli.exec_cmd", "run a script's top-level code on one robot, like the reference bzzrun"),
     "run": ("buzzpy.cli.run_cmd", "run a script on a swarm of robots"),
+    "sweep": ("buzzpy.cli.sweep_cmd", "run a grid of missions x seeds in parallel (Dask), saving Parquet rows"),
+    "report": ("buzzpy.cli.report_cmd", "plots and a Markdown report from a sweep's results"),
 }
 
 

@@ -1,0 +1,96 @@
+"""``buzzpy sweep SWEEP.toml``: run a grid of missions x seeds in parallel, saving a Parquet row per run.
+
+``[--workers N]`` worker processes on this machine (a Dask LocalCluster; 0 runs
+in this process, for debugging), or ``[--scheduler ADDRESS]`` a running Dask
+scheduler. ``[-o results.parquet]`` is where rows go; runs already in it are
+skipped, so an interrupted sweep resumes where it stopped.
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+from buzzpy.cli.common import report
+from buzzpy.errors import BuzzError
+
+
+def add_arguments(p) -> None:
+    p.add_argument("sweep", help="the sweep file (see sweeps/ for the paper's)")
+    p.add_argument("-o", "--output", metavar="RESULTS.parquet",
+                   help="the results file (default: SWEEPNAME.parquet here)")
+    p.add_argument("--workers", type=int, help="worker processes on this machine (default: one per core; "
+                   "0: run here, one after the other)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://head:8786")
+    p.add_argument("--retries", type=int, default=1, help="times a run is retried when its worker dies (default 1)")
+    p.add_argument("--retry-errors", action="store_true", help="run again the runs recorded as errors")
+    p.add_argument("--limit", type=int, help="run at most this many of the unfinished runs")
+    p.add_argument("--dry-run", action="store_true", help="list what would run, run nothing")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no line per run")
+
+
+def run(args) -> int:
+    from buzzpy.experiments.store import ResultStore
+    from buzzpy.experiments.sweep import SweepError, load
+    from buzzpy.sim.scenario import ScenarioError
+    try:
+        sweep = load(args.sweep)
+    except (SweepError, ScenarioError) as err:
+        print(f"buzzpy sweep: {err}", file=sys.stderr)
+        return 2
+    output = args.output or f"{sweep.name}.parquet"
+    try:
+        store = ResultStore(output)
+    except RuntimeError as err:
+        print(f"buzzpy sweep: {err}", file=sys.stderr)
+        return 2
+    except Exception as err:  # noqa: BLE001 - e.g. not a Parquet file
+        print(f"buzzpy sweep: cannot read the results file '{output}': {err}", file=sys.stderr)
+        return 2
+    if args.dry_run:
+        return dry_run(sweep, store, args.retry_errors)
+    return execute(args, sweep, store, output)
+
+
+def dry_run(sweep, store, retry_errors: bool) -> int:
+    done = store.finished_ids(include_failed_errors=not retry_errors)
+    for name in sweep.series:
+        runs = [r for r in sweep.runs if r.series == name]
+        left = sum(1 for r in runs if r.run_id not in done)
+        print(f"{name}: {len(runs)} runs, {left} to do")
+    print(f"total: {len(sweep.runs)} runs, {sum(1 for r in sweep.runs if r.run_id not in done)} to do")
+    return 0
+
+
+def execute(args, sweep, store, output: str) -> int:
+    from buzzpy.experiments.runner import DaskBackend, InProcess, progress_bar, run_sweep
+    from buzzpy.experiments.task import describe
+    if args.workers is not None and args.workers < 0:
+        print("buzzpy sweep: --workers must be 0 or more", file=sys.stderr)
+        return 2
+    try:
+        backend = (InProcess() if args.workers == 0 and not args.scheduler
+                   else DaskBackend(args.workers, args.scheduler, retries=args.retries))
+    except (RuntimeError, OSError) as err:
+        print(f"buzzpy sweep: {err}", file=sys.stderr)
+        return 2
+    show = not args.quiet and sys.stderr.isatty()
+
+    def on_row(row: dict) -> None:
+        if not args.quiet and not show:
+            print(describe(row), file=sys.stderr)
+
+    try:
+        summary = run_sweep(sweep, store, backend, retry_errors=args.retry_errors,
+                            progress=progress_bar if show else None, on_row=on_row, limit=args.limit)
+    except BuzzError as err:          # the sweep's script does not compile
+        return report(err)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: {len(store.rows)} runs are saved in {output}; run the same command to resume",
+              file=sys.stderr)
+        return 130
+    finally:
+        backend.close()
+    for line in summary.lines():
+        print(line)
+    print(f"results: {os.path.abspath(output)}")
+    return 0

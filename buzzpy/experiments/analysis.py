@@ -1,0 +1,127 @@
+"""From results rows to the paper's tables: group summaries, the model next to them, ANOVA.
+
+Every function takes the results as a pandas DataFrame (``load``) and returns a
+DataFrame, so the report and a researcher's notebook use the same numbers.
+Runs with status "error" (crashed, or over the wall-time limit) say nothing about
+the strategy, so the summaries leave them out and count them apart.
+"""
+from __future__ import annotations
+
+import pandas as pd
+
+from buzzpy.experiments import model, paper
+
+CONFIG = ["strategy", "arena_kind", "size_m", "guides", "workers"]
+
+
+def load(path: str) -> pd.DataFrame:
+    return pd.read_parquet(path)
+
+
+def valid(df: pd.DataFrame) -> pd.DataFrame:
+    return df[df["status"] != "error"]
+
+
+def summary(df: pd.DataFrame, by: list[str] = CONFIG) -> pd.DataFrame:
+    """Per configuration: runs, success rate, mean time (successful runs), explored area,
+    first detection, neighbour distance, cost."""
+    ok = valid(df)
+    rows = []
+    for key, group in ok.groupby(by, sort=True):
+        done = group[group["success"]]
+        rows.append({**dict(zip(by, key if isinstance(key, tuple) else (key,))),
+                     "runs": len(group), "successes": int(group["success"].sum()),
+                     "success_rate": float(group["success"].mean()),
+                     "mean_time_s": float(done["mission_time_s"].mean()) if len(done) else None,
+                     "std_time_s": float(done["mission_time_s"].std()) if len(done) > 1 else None,
+                     "mean_normalised_time": float(done["normalised_time"].mean()) if len(done) else None,
+                     "explored_area": float(group["explored_area"].mean()),
+                     "first_detection_s": _mean_or_none(group["first_detection_s"]),
+                     "neighbour_distance_m": _mean_or_none(group["mean_neighbour_distance_m"]),
+                     "robot_cost": float(group["robot_cost"].mean())})
+    return pd.DataFrame(rows)
+
+
+def errors(df: pd.DataFrame) -> pd.DataFrame:
+    return df[df["status"] == "error"][["run_id", "series", "arena_kind", "size_m", "guides", "workers", "seed", "error"]]
+
+
+def failure_reasons(df: pd.DataFrame) -> pd.DataFrame:
+    failed = valid(df)
+    failed = failed[~failed["success"]]
+    return failed.groupby(["strategy", "reason"]).size().reset_index(name="runs")
+
+
+def with_paper(table: pd.DataFrame) -> pd.DataFrame:
+    """The summary with the paper's mean time and explored area where it reports them."""
+    out = table.copy()
+    out["paper_time_s"] = [paper.hierarchical_time(r.arena_kind, r.size_m, int(r.guides))
+                           if r.strategy == "hierarchical" and int(r.workers) == 10 else None
+                           for r in table.itertuples()]
+    out["paper_explored"] = [_paper_explored(r) for r in table.itertuples()]
+    return out
+
+
+def _paper_explored(r) -> float | None:
+    if r.strategy == "hierarchical" and int(r.workers) == 10:
+        return paper.HIERARCHICAL_EXPLORED.get((r.arena_kind, int(r.size_m), int(r.guides)))
+    if r.strategy == "egalitarian" and int(r.workers) == 16:
+        return paper.EGALITARIAN_EXPLORED_16.get((r.arena_kind, int(r.size_m)))
+    return None
+
+
+def with_model(table: pd.DataFrame, worker_sv: float = model.WORKER_SENSING_M2_PER_S,
+               guide_sv: float = model.GUIDE_SENSING_M2_PER_S) -> pd.DataFrame:
+    """The summary with the model's predicted time and the empirical minus predicted gap."""
+    out = table.copy()
+    out["model_time_s"] = [model.predicted_time(r.strategy, int(r.guides), int(r.workers), float(r.size_m),
+                                                worker_sv, guide_sv) for r in table.itertuples()]
+    out["model_gap_s"] = out["mean_time_s"] - out["model_time_s"]
+    return out
+
+
+def anova(df: pd.DataFrame, formula: str = "normalised_time ~ C(size_m) + C(arena_kind) + C(guides)"):
+    """Type-II ANOVA of the successful runs (statsmodels OLS), or None when a factor has one level."""
+    import statsmodels.api as sm
+    from statsmodels.formula.api import ols
+    data = valid(df)
+    data = data[data["success"]]
+    factors = [t.strip()[2:-1] for t in formula.split("~")[1].split("+")]
+    if len(data) < 3 or any(data[f].nunique() < 2 for f in factors):
+        return None
+    fitted = ols(formula, data=data).fit()
+    return sm.stats.anova_lm(fitted, typ=2)
+
+
+def tukey(df: pd.DataFrame, factor: str = "guides", value: str = "normalised_time") -> pd.DataFrame | None:
+    """Tukey HSD between the levels of ``factor`` (successful runs), or None with fewer than 2 levels."""
+    from statsmodels.stats.multicomp import pairwise_tukeyhsd
+    data = valid(df)
+    data = data[data["success"]]
+    if data[factor].nunique() < 2 or data.groupby(factor).size().min() < 2:
+        return None
+    result = pairwise_tukeyhsd(data[value].astype(float), data[factor].astype(str))
+    table = result.summary().data
+    return pd.DataFrame(table[1:], columns=table[0])
+
+
+def coverage_curve(df: pd.DataFrame, by: list[str] = ["strategy"]) -> pd.DataFrame:
+    """Mean incremental coverage per time window, per group (long format: group, window start, value).
+    A run that ended before a window counts as covering nothing new in it."""
+    rows = []
+    for key, group in valid(df).groupby(by):
+        series = [list(v) for v in group["coverage_increments"] if v is not None and len(v)]
+        if not series:
+            continue
+        window = float(group["coverage_window_s"].dropna().iloc[0])
+        length = max(len(s) for s in series)
+        for k in range(length):
+            value = sum(s[k] if k < len(s) else 0.0 for s in series) / len(series)
+            rows.append({**dict(zip(by, key if isinstance(key, tuple) else (key,))),
+                         "window_start_s": k * window, "coverage": value})
+    return pd.DataFrame(rows)
+
+
+def _mean_or_none(column: pd.Series) -> float | None:
+    column = column.dropna()
+    return float(column.mean()) if len(column) else None

@@ -1,0 +1,112 @@
+"""The paper's per-run metrics, measured while the world steps (MISSION.md §5).
+
+Two reporters watch every run, whatever the script:
+
+- ``CoverageReporter`` keeps, for each cell of a coarse grid, the time a robot
+  first entered it. That one array answers both "explored area" (visited free
+  cells over free cells) and "incremental coverage" (the share of the free
+  area first visited in each time window), and it is exact at every step,
+  where the sampled trajectories could skip cells.
+- ``NeighbourReporter`` samples the mean distance to, and the mean number of,
+  the neighbours each robot has within communication range.
+
+The functions below them are pure, so tests can check them on hand-made grids
+and trajectories with known answers.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+NORMALISING_TIME_S = 3.33 * 3600       # the paper's longest hierarchical mission and its time limit
+
+
+def free_blocks(obstacles: np.ndarray, k: int) -> np.ndarray:
+    """Blocks of k x k arena cells that hold at least one free cell (rows and columns that
+    do not fill a whole block are left out)."""
+    rows, cols = obstacles.shape
+    free = ~obstacles[:rows - rows % k, :cols - cols % k]
+    return free.reshape(rows // k, k, cols // k, k).any(axis=(1, 3))
+
+
+def explored_fraction(first_visit_s: np.ndarray, free: np.ndarray) -> float:
+    """Visited free cells over free cells."""
+    total = int(free.sum())
+    return float((np.isfinite(first_visit_s) & free).sum() / total) if total else 0.0
+
+
+def coverage_increments(first_visit_s: np.ndarray, free: np.ndarray, window_s: float, end_s: float) -> list[float]:
+    """The share of the free area first visited in each window [k w, (k+1) w) up to ``end_s``;
+    the values add up to the explored fraction."""
+    if window_s <= 0:
+        raise ValueError("the coverage window must be positive")
+    total = int(free.sum())
+    n_windows = max(1, int(math.ceil(end_s / window_s)))
+    times = first_visit_s[free & np.isfinite(first_visit_s)]
+    counts = np.bincount(np.minimum((times // window_s).astype(int), n_windows - 1), minlength=n_windows)
+    return [float(c / total) if total else 0.0 for c in counts]
+
+
+def neighbour_stats(positions: np.ndarray, range_m: float) -> tuple[float | None, float]:
+    """For one instant: the mean distance between robots within ``range_m`` of each other
+    (None when no robot has a neighbour) and the mean number of neighbours per robot."""
+    n = len(positions)
+    if n < 2:
+        return None, 0.0
+    d = np.hypot(*(positions[:, None, :] - positions[None, :, :]).transpose(2, 0, 1))
+    close = (d <= range_m) & ~np.eye(n, dtype=bool)
+    pairs = int(close.sum())
+    return (float(d[close].mean()) if pairs else None), pairs / n
+
+
+def normalised_time(time_s: float) -> float:
+    """Mission time as a fraction of 3.33 h, the paper's unit."""
+    return time_s / NORMALISING_TIME_S
+
+
+class CoverageReporter:
+    """Reporter: the first time a robot was in each cell of a ``cell_m`` grid."""
+
+    def __init__(self, world, cell_m: float = 0.5):
+        self.k = max(1, int(round(cell_m / world.arena.cell_m)))
+        self.block_m = self.k * world.arena.cell_m
+        self.free = free_blocks(world.arena.grid, self.k)
+        self.first_visit_s = np.full(self.free.shape, np.inf)
+
+    def record(self, world) -> None:
+        rows, cols = self.first_visit_s.shape
+        ix = np.clip((world.poses[:, 0] / self.block_m).astype(int), 0, cols - 1)
+        iy = np.clip((world.poses[:, 1] / self.block_m).astype(int), 0, rows - 1)
+        cells = self.first_visit_s[iy, ix]
+        self.first_visit_s[iy, ix] = np.minimum(cells, world.time_s)
+
+    def explored(self) -> float:
+        return explored_fraction(self.first_visit_s, self.free)
+
+    def metrics(self, end_s: float, window_s: float) -> dict:
+        return {"explored_area": round(self.explored(), 4), "coverage_window_s": window_s,
+                "coverage_increments": [round(v, 5) for v in
+                                        coverage_increments(self.first_visit_s, self.free, window_s, end_s)]}
+
+
+class NeighbourReporter:
+    """Reporter: neighbour distance and count, sampled every ``every_s`` simulated seconds."""
+
+    def __init__(self, world, every_s: float = 1.0):
+        self.range_m = world.scenario.comm_range_m
+        self.every = max(1, int(round(every_s * world.scenario.step_hz)))
+        self.distances: list[float] = []
+        self.counts: list[float] = []
+
+    def record(self, world) -> None:
+        if world.steps % self.every:
+            return
+        distance, count = neighbour_stats(world.poses[:, :2], self.range_m)
+        if distance is not None:
+            self.distances.append(distance)
+        self.counts.append(count)
+
+    def metrics(self) -> dict:
+        return {"mean_neighbour_distance_m": round(float(np.mean(self.distances)), 3) if self.distances else None,
+                "mean_neighbour_count": round(float(np.mean(self.counts)), 3) if self.counts else 0.0}

@@ -1,0 +1,49 @@
+"""``buzzpy sweep`` and ``buzzpy report`` as a user runs them; dask stays out of the other commands."""
+import subprocess
+import sys
+
+import pytest
+
+pytest.importorskip("pyarrow")
+
+from tests.e2e.test_cli import buzzpy  # noqa: E402
+
+
+def test_sweep_dry_run_then_run_then_resume_then_report(sweep_file, tmp_path):
+    p = buzzpy("sweep", sweep_file, "--dry-run")
+    assert p.returncode == 0 and "total: 8 runs, 8 to do" in p.stdout
+    p = buzzpy("sweep", sweep_file, "--workers", "0", "--limit", "3", "-o", "r.parquet", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "0 already done, 3 run now (3 completed)" in p.stdout
+    assert p.stderr.count("completed (time limit)") == 3          # one line per run without a terminal
+    p = buzzpy("sweep", sweep_file, "--workers", "2", "-o", "r.parquet", cwd=tmp_path)
+    assert p.returncode == 0 and "3 already done, 5 run now" in p.stdout, p.stderr
+    p = buzzpy("report", "r.parquet", "-o", "rep", cwd=tmp_path)
+    assert p.returncode == 0 and (tmp_path / "rep" / "report.md").exists()
+    assert "8 runs" in (tmp_path / "rep" / "report.md").read_text()
+
+
+def test_bad_input_gets_a_clear_error(tmp_path):
+    (tmp_path / "bad.toml").write_text("seeds = [\n")
+    p = buzzpy("sweep", "bad.toml", cwd=tmp_path)
+    assert p.returncode == 2 and p.stderr.startswith("buzzpy sweep: ") and "Traceback" not in p.stderr
+    p = buzzpy("sweep", "missing.toml", cwd=tmp_path)
+    assert p.returncode == 2 and "cannot read sweep" in p.stderr
+    p = buzzpy("report", "missing.parquet", cwd=tmp_path)
+    assert p.returncode == 2 and "no results file" in p.stderr
+    (tmp_path / "junk.parquet").write_bytes(b"not parquet")
+    (tmp_path / "ok.toml").write_text(f'[base]\nscript = "x.bzz"\n')
+    p = buzzpy("sweep", "ok.toml", "-o", "junk.parquet", cwd=tmp_path)
+    assert p.returncode == 2 and "cannot read the results file" in p.stderr
+    (tmp_path / "bad.bzz").write_text("function step() { x = \n")
+    (tmp_path / "badscript.toml").write_text('[base]\nscript = "bad.bzz"\n')
+    p = buzzpy("sweep", "badscript.toml", "--workers", "0", "-o", "b.parquet", cwd=tmp_path)
+    assert p.returncode == 1 and "bad.bzz:1:" in p.stderr and "^" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_run_does_not_import_dask_or_pandas():
+    code = ("import sys; from buzzpy.cli.main import build_parser; build_parser(); "
+            "import buzzpy.sim.runner, buzzpy.sim.world; "
+            "print(sorted(m for m in ('dask', 'distributed', 'pandas', 'pyarrow', 'statsmodels') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"

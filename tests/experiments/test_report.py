@@ -1,0 +1,88 @@
+"""The report on synthetic results: the paper's plots exist, the tables set ours beside the paper's."""
+import os
+
+import pytest
+
+pytest.importorskip("pyarrow")
+pytest.importorskip("statsmodels")
+
+from buzzpy.experiments import analysis  # noqa: E402
+from buzzpy.experiments.report import write_report  # noqa: E402
+from buzzpy.experiments.store import ResultStore  # noqa: E402
+
+
+def row(i, strategy, kind, size, guides, workers, success, time_s, explored=0.5):
+    return {"run_id": f"r{i}", "series": strategy, "seed": i, "strategy": strategy, "arena_kind": kind,
+            "size_m": float(size), "targets": 1, "guides": guides, "workers": workers, "time_limit_s": 12000.0,
+            "point": {}, "status": "success" if success else "failure",
+            "reason": "done" if success else "timeout", "success": success, "error": None,
+            "mission_time_s": float(time_s), "normalised_time": time_s / 11988.0, "first_detection_s": 50.0,
+            "explored_area": explored, "coverage_window_s": 60.0, "coverage_increments": [0.3, 0.1, 0.05],
+            "mean_neighbour_distance_m": 4.0, "mean_neighbour_count": 2.0, "robot_cost": workers + 3 * guides,
+            "target_done_s": {}, "workers_at_targets": [], "bytes_sent": 100, "robot_errors": 0,
+            "wall_time_s": 1.0, "host": "x"}
+
+
+@pytest.fixture
+def results(tmp_path):
+    rows, i = [], 0
+    for kind in ("urban", "maze"):
+        for size in (30, 60):
+            for guides in (2, 4, 6):
+                for seed in range(3):
+                    i += 1
+                    rows.append(row(i, "hierarchical", kind, size, guides, 10, True,
+                                    300 * size / 30 / guides * 2 + 10 * seed))
+            for workers in (10, 16, 32):
+                for seed in range(3):
+                    i += 1
+                    rows.append(row(i, "egalitarian", kind, size, 0, workers, seed < workers // 10, 2000 + seed))
+    err = row(999, "hierarchical", "urban", 30, 2, 10, False, 0)
+    err.update(status="error", error="KilledWorker: boom")
+    rows.append(err)
+    store = ResultStore(str(tmp_path / "r.parquet"), flush_every_s=0)
+    for r in rows:
+        store.add(r)
+    store.flush()
+    return str(tmp_path / "r.parquet")
+
+
+def test_summary_groups_and_leaves_errors_out(results):
+    df = analysis.load(results)
+    table = analysis.summary(df)
+    one = table[(table.strategy == "hierarchical") & (table.arena_kind == "urban") & (table.size_m == 30)
+                & (table.guides == 2)].iloc[0]
+    assert one.runs == 3 and one.success_rate == 1.0          # the error row is not a run of the strategy
+    assert one.mean_time_s == pytest.approx(310)   # 300 s plus the seeds 0, 10, 20 s
+    egal = table[(table.strategy == "egalitarian") & (table.workers == 16)].iloc[0]
+    assert egal.success_rate == pytest.approx(1 / 3)
+    assert len(analysis.errors(df)) == 1
+
+
+def test_paper_and_model_columns(results):
+    table = analysis.with_model(analysis.with_paper(analysis.summary(analysis.load(results))))
+    hier = table[(table.strategy == "hierarchical") & (table.arena_kind == "maze") & (table.size_m == 60)
+                 & (table.guides == 4)].iloc[0]
+    assert hier.paper_time_s == 928
+    assert hier.model_time_s == pytest.approx(60 * 60 / (2 * 4 * 0.75))
+
+
+def test_anova_and_tukey_find_the_guide_effect(results):
+    df = analysis.load(results)
+    hier = df[df.strategy == "hierarchical"]
+    anova = analysis.anova(hier)
+    assert anova.loc["C(guides)", "PR(>F)"] < 0.01
+    pairs = analysis.tukey(hier)
+    assert len(pairs) == 3 and set(pairs.columns) >= {"group1", "group2", "reject"}
+
+
+def test_report_writes_the_plots_and_the_tables(results, tmp_path):
+    out = tmp_path / "report"
+    path = write_report(results, str(out))
+    text = open(path).read()
+    for png in ("success_vs_robots.png", "time_vs_guides.png", "strategies.png", "model_vs_empirical.png",
+                "coverage.png"):
+        assert os.path.getsize(out / png) > 5000
+        assert f"]({png})" in text
+    assert "| hierarchical | maze | 60 | 4 | 10 | 3 |" in text
+    assert "KilledWorker" in text and "Tukey" in text
