@@ -62,9 +62,13 @@ class DaskBackend:
         if address:
             self.client = Client(address)
         else:
-            self.cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1,
-                                        processes=True, dashboard_address=None, silence_logs=logging.ERROR,
-                                        memory_limit=memory_limit or "auto")
+            import dask
+            # one task per worker at a time: when a worker dies, only the run it was running is
+            # suspected (and retried), not runs that merely waited in its queue
+            with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+                self.cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1,
+                                            processes=True, dashboard_address=None, silence_logs=logging.ERROR,
+                                            memory_limit=memory_limit or "auto")
             self.client = Client(self.cluster)
         self._runs: dict[str, Run] = {}
 
