@@ -15,7 +15,7 @@ set = { "params.strategy" = "egalitarian", "robots.guides" = 0 }
 grid = { "robots.workers" = [10, 16], "arena.size_m" = [15, 30], "arena.kind" = ["urban", "maze"] }
 ```
 
-A series without ``grid`` is a single point. Keys are paths into the scenario
+A series without ``grid`` is a single point; a series may have its own ``seeds``. Keys are paths into the scenario
 (``arena.kind``, ``robots.workers``, ``params.strategy``, ``time_limit_s``);
 nested TOML tables mean the same as dotted keys. Each run has an id computed
 from its scenario as written (paths relative to the sweep file) and its seed,
@@ -107,7 +107,7 @@ def run_id(scenario: dict) -> str:
 
 
 def _series_points(series: dict, index: int) -> tuple[str, list[dict]]:
-    unknown = set(series) - {"name", "set", "grid"}
+    unknown = set(series) - {"name", "set", "grid", "seeds"}
     if unknown:
         raise SweepError(f"series {index + 1}: unknown keys {', '.join(sorted(unknown))}")
     name = series.get("name", f"series{index + 1}")
@@ -138,7 +138,7 @@ def expand(data: dict, base_dir: str = ".") -> Sweep:
         name, points = _series_points(series, index)
         names.append(name)
         for point in points:
-            for seed in seeds:
+            for seed in seeds_from(series["seeds"]) if "seeds" in series else seeds:
                 scenario = copy.deepcopy(base)
                 for key, value in point.items():
                     assign(scenario, key, value)
