@@ -21,6 +21,7 @@ import numpy as np
 from buzzpy.behaviours.explorer import Explorer, Params as ExplorerParams
 from buzzpy.behaviours.seeking import RadiationSeeker, toward
 from buzzpy.behaviours.sgba import FORWARD, SGBA, Params as SGBAParams, fuse, wrap
+from buzzpy.behaviours.trail import TrailFollower
 from buzzpy.sim.runner import Outcome
 from buzzpy.vm.native import expect_int, expect_number
 from buzzpy.vm.values import Table
@@ -32,7 +33,8 @@ DEVICES = ("pose", "proximity", "ultrasound", "radiation", "beacon", "lidar")
 class MissionParams:
     workers_needed: int = 10
     zone_m: float = 5.0
-    home_radius_m: float = 3.0            # a guide this close to home is home
+    home_radius_m: float = 2.0            # a guide this close to home is home ...
+    home_sight_m: float = 3.0             # ... and so is one this close with no mapped wall between (maze walls)
     map_exchange_every: int = 10          # steps between map merges of guides in range
     map_bandwidth_cells: int | None = None  # cells per exchange, None = unlimited (as in the paper)
 
@@ -52,6 +54,8 @@ class MissionHost:
         self.explorers: dict[int, Explorer] = {}
         self.seekers: dict[int, RadiationSeeker] = {}
         self.followers: dict[int, SGBA] = {}   # bug-style steering toward a neighbour, round obstacles
+        self.trails: dict[int, TrailFollower] = {}   # following a parent along its way (chains)
+        self._last_poses = None
         self.approach: dict[int, list] = {}    # per robot: [best distance, when, bug mode until]
         self.first_detection = Detection()
         self.best_reading: dict[int, tuple[float, float, float]] = {}   # guide -> (intensity, x, y)
@@ -149,8 +153,22 @@ class MissionHost:
             drive(v, w)
             return distance * 100.0
 
-        natives = {"hold": hold, "seek_target": seek_target, "seek_neighbor": seek_neighbor,
-                   "follow": seek_neighbor}
+        trail = self.trails[rid] = TrailFollower()
+
+        def follow(vm, args):
+            """Keep ``stop_cm`` behind neighbour ``rid`` along the way it went (breadcrumbs
+            in this robot's odometry frame); returns the distance in cm, nil if out of sight."""
+            other, stop_cm = expect_int(args[1]), expect_number(args[2]) if len(args) > 2 else 60.0
+            seen = neighbour(vm, other)
+            if seen is None:
+                drive(0.0, 0.0)
+                return None
+            distance, azimuth = seen
+            trail.observe(other, distance, azimuth)
+            drive(*trail.step(distance, ranges(), stop_cm / 100.0, azimuth))
+            return distance * 100.0
+
+        natives = {"hold": hold, "seek_target": seek_target, "seek_neighbor": seek_neighbor, "follow": follow}
         if r.kind.name == "guide":
             natives.update(self._guide_natives(world, r, reading, near, drive))
         else:
@@ -217,7 +235,7 @@ class MissionHost:
         def go_home(vm, args):
             x, y, yaw = pose()
             v, w, arrived = ex.go_to_step(x, y, yaw, world.time_s, world.arena.home, near(),
-                                          tolerance_m=self.params.home_radius_m)
+                                          tolerance_m=self.params.home_radius_m, sight_m=self.params.home_sight_m)
             drive(v, w)
             return 1 if arrived else 0
 
@@ -247,7 +265,24 @@ class MissionHost:
         a, b = world.poses[index, :2], world.poses[other, :2]
         return float(np.hypot(*(a - b))) <= world.scenario.comm_range_m
 
+    def _odometry(self, world) -> None:
+        """Wheel odometry: each robot's displacement this step, in its own frame."""
+        previous = self._last_poses
+        self._last_poses = world.poses.copy()
+        if previous is None:
+            return
+        for r in world.robots:
+            trail = self.trails.get(r.rid)
+            if trail is None:
+                continue
+            x0, y0, yaw0 = previous[r.index]
+            x1, y1, yaw1 = self._last_poses[r.index]
+            c, s = math.cos(yaw0), math.sin(yaw0)
+            dx, dy = x1 - x0, y1 - y0
+            trail.odometry.advance(c * dx + s * dy, -s * dx + c * dy, trail.odometry.yaw + wrap(yaw1 - yaw0))
+
     def before_control(self, world) -> None:
+        self._odometry(world)
         for r, rd in zip(world.robots, world.readings):
             detected, intensity = rd.get("radiation", (False, 0.0))
             if detected and self.first_detection.time_s is None:

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from buzzpy.behaviours.grid import OccupancyGrid
-from buzzpy.behaviours.planning import astar_field, cost_field, inflate, path_to, shortcut
+from buzzpy.behaviours.planning import astar_field, clear_line, cost_field, inflate, nearest_open, path_to, shortcut
 from buzzpy.behaviours.sgba import wrap
 
 
@@ -42,6 +42,12 @@ class Params:
     min_frontier_cells: int = 3
     stall_s: float = 15.0            # no progress toward a goal for this long: give it up
     banned_radius_m: float = 1.5     # and avoid frontiers this close to it
+    stall_arrive_m: float = 3.0      # a go_to stalled this close to its destination counts as arrived
+    keep_goal_bonus: float = 0.25    # utility bonus of the frontier being pursued (no flip-flopping)
+    clearance_m: float = 0.45        # paths keep this far from walls when they can ...
+    clearance_cost: float = 2.0      # ... at this extra price per cell nearer than that
+    wedged_m: float = 0.05           # an obstacle this close ahead: back off ...
+    backoff_steps: int = 8           # ... for this many control steps
 
 
 @dataclass
@@ -56,12 +62,14 @@ class Explorer:
         self.path: list[tuple[float, float]] = []
         self.goal: tuple[float, float] | None = None
         self.destination: tuple[float, float] | None = None   # set by go_to
+        self.path_end: tuple[float, float] | None = None      # where the last go_to path ends
         self.planned_at = -math.inf
         self.exhausted = False
         self.banned: list[tuple[float, float]] = []
         self._go_progress = (math.inf, 0.0)
         self._last_go = -math.inf
         self._progress = (math.inf, 0.0)   # best distance to the goal so far, and when
+        self._backoff, self._backoff_turn = 0, 0.0   # control steps left reversing off a wall, and the turn
 
     # ---------------------------------------------------------------- map
     def observe(self, x: float, y: float, yaw: float, scan: np.ndarray, max_m: float) -> None:
@@ -74,6 +82,12 @@ class Explorer:
             blocked |= ~g.known()
         return blocked
 
+    def _near_walls(self) -> np.ndarray:
+        """Cells closer to a wall than the clearance: passable, but paths avoid them when a
+        slightly longer way keeps the robot off the walls (wall ends are where robots snag)."""
+        g = self.grid
+        return inflate(g.occupied(), max(1, int(math.ceil(self.params.clearance_m / g.cell_m))))
+
     # ---------------------------------------------------------------- exploring
     def choose_frontier(self, x: float, y: float, others: list[tuple[float, float]]) -> tuple[float, float] | None:
         p, g = self.params, self.grid
@@ -82,8 +96,9 @@ class Explorer:
         if not clusters:
             return None
         blocked = self._blocked(unknown_blocks=True)
-        field_ = cost_field(blocked, start)
-        self._last_field, self._last_blocked = field_, blocked
+        near_walls = self._near_walls()
+        field_ = cost_field(blocked, start, extra_cost=np.where(near_walls, p.clearance_cost, 0.0))
+        self._last_field, self._last_blocked = field_, blocked | near_walls
         size_max = max(len(c) for c in clusters)
         hx, hy = self.home
         best, best_u = None, -math.inf
@@ -110,6 +125,8 @@ class Explorer:
                  + p.w_pref * math.cos(math.atan2(fy - hy, fx - hx) - self.preferred_rad)
                  - p.w_others * sum(math.exp(-((fx - ox) ** 2 + (fy - oy) ** 2) / p.others_radius_m ** 2)
                                     for ox, oy in others))
+            if self.goal is not None and math.hypot(fx - self.goal[0], fy - self.goal[1]) < 1.0:
+                u += p.keep_goal_bonus
             if u > best_u:
                 best, best_u = (fx, fy), u
                 self._best_cell = (int(cand[k, 0]), int(cand[k, 1]))
@@ -120,7 +137,7 @@ class Explorer:
         """(forward, turn) toward the best frontier; (0, 0) and ``exhausted`` when none is left."""
         p = self.params
         if self.goal is not None:
-            d = math.hypot(x - self.goal[0], y - self.goal[1])
+            d = self._remaining(x, y) if self.path else math.hypot(x - self.goal[0], y - self.goal[1])
             if d < self._progress[0] - 0.2:
                 self._progress = (d, t)
             elif t - self._progress[1] > p.stall_s:
@@ -149,23 +166,36 @@ class Explorer:
 
     # ---------------------------------------------------------------- going places
     def go_to_step(self, x: float, y: float, yaw: float, t: float, dest: tuple[float, float], near: list[float],
-                   speed_mps: float | None = None, tolerance_m: float | None = None) -> tuple[float, float, bool]:
+                   speed_mps: float | None = None, tolerance_m: float | None = None,
+                   stall_arrive_m: float | None = None, sight_m: float = 0.0) -> tuple[float, float, bool]:
         """(forward, turn, arrived) along a path to ``dest`` on the known map; arrived within
-        ``tolerance_m`` (default: the goal tolerance)."""
+        ``tolerance_m`` (default: the goal tolerance), or when no progress is made within
+        ``stall_arrive_m`` (default ``Params.stall_arrive_m``) with no wall in between on the
+        map (other robots crowding a spot can keep a robot from it; a wall means a detour).
+        Within ``sight_m`` of ``dest`` with no wall in between also counts as arrived."""
         p = self.params
         d = math.hypot(x - dest[0], y - dest[1])
-        if d < (tolerance_m or p.goal_tol_m):
+        if self.destination == dest and self.path_end is not None:
+            d_end = math.hypot(x - self.path_end[0], y - self.path_end[1])   # the reachable end of the way
+        else:
+            d_end = d
+        if min(d, d_end) < (tolerance_m or p.goal_tol_m) or (d < sight_m and self.sees(x, y, dest)):
             self.path = []
             return 0.0, 0.0, True
         resumed = t - self._last_go > 1.0
         self._last_go = t
+        left = self._remaining(x, y) if self.path and self.destination == dest else d
         if self.destination != dest or resumed:
-            self._go_progress = (d, t)      # a new destination, or resuming after a pause
-        elif d < self._go_progress[0] - 0.2:
-            self._go_progress = (d, t)
+            self._go_progress = (left, t)      # a new destination, or resuming after a pause
+        elif left < self._go_progress[0] - 0.2:
+            self._go_progress = (left, t)
         elif t - self._go_progress[1] > 2 * p.stall_s:
-            self.path = []
-            return 0.0, 0.0, True       # as close as it gets (the spot itself may be out of reach)
+            near_enough = d < (p.stall_arrive_m if stall_arrive_m is None else stall_arrive_m)
+            if near_enough and self.sees(x, y, dest):
+                self.path = []
+                return 0.0, 0.0, True       # as close as it gets (the spot itself may be out of reach)
+            self.path = []                  # far away: stuck on this plan, so plan afresh
+            self._go_progress = (math.inf, t)
         if self.destination != dest or not self.path or t - self.planned_at > p.replan_s:
             self.destination = dest
             self.planned_at = t
@@ -174,6 +204,21 @@ class Explorer:
                 return 0.0, p.turn_radps / 2, False
         v, w = self._follow(x, y, yaw, near, speed_mps or p.speed_mps)
         return v, w, False
+
+    def sees(self, x: float, y: float, dest: tuple[float, float]) -> bool:
+        """No mapped wall on the straight line from (x, y) to ``dest``."""
+        g = self.grid
+        a, b = g.cell(x, y), g.cell(*dest)
+        return clear_line(a, b, g.occupied())
+
+    def _remaining(self, x: float, y: float) -> float:
+        """Length left along the current path: progress in a maze is measured along the way
+        there, since the way home may first lead away from home."""
+        total, px, py = 0.0, x, y
+        for wx, wy in self.path:
+            total += math.hypot(wx - px, wy - py)
+            px, py = wx, wy
+        return total
 
     def _path_from_field(self, goal: tuple[float, float]) -> list[tuple[float, float]]:
         """The path to the chosen frontier, read off the field that chose it (no second search)."""
@@ -189,27 +234,45 @@ class Explorer:
             cells = path_to(self._last_field, nearest)
             if cells is None:
                 return []
-        cells = shortcut(cells, self._last_blocked)
+        cells = shortcut(cells, self._last_blocked, keep_clear=True)
         return [g.centre(cx, cy) for cx, cy in cells[1:]] or [goal]
 
     def _plan(self, x: float, y: float, goal: tuple[float, float]) -> list[tuple[float, float]]:
-        """A path on the known map; unknown cells may be crossed at a price."""
+        """A path through mapped free space, which the robot has seen to be open (in a maze a
+        short cut through unknown cells is usually a dead end); failing that, one that may
+        cross unknown cells at a price."""
+        return self._plan_on(x, y, goal, known_only=True) or self._plan_on(x, y, goal, known_only=False)
+
+    def _plan_on(self, x: float, y: float, goal: tuple[float, float], known_only: bool) -> list[tuple[float, float]]:
         g = self.grid
-        blocked = self._blocked(unknown_blocks=False)
-        extra = np.where(g.known(), 0.0, self.params.unknown_cost)
-        gx, gy = g.cell(*goal)
-        blocked[gy, gx] = False
-        field_ = astar_field(blocked, g.cell(x, y), (gx, gy), extra_cost=extra)
-        cells = path_to(field_, (gx, gy))
+        blocked = self._blocked(unknown_blocks=known_only)
+        near_walls = self._near_walls()
+        extra = np.where(g.known(), 0.0, self.params.unknown_cost) + np.where(near_walls, self.params.clearance_cost, 0.0)
+        end = nearest_open(blocked, g.cell(*goal), int(math.ceil(self.params.stall_arrive_m / g.cell_m)))
+        if end is None:
+            return []
+        field_ = astar_field(blocked, g.cell(x, y), end, extra_cost=extra)
+        cells = path_to(field_, end)
         if cells is None:
             return []
-        cells = shortcut(cells, blocked)
+        cells = shortcut(cells, blocked | near_walls, keep_clear=True)
         waypoints = [g.centre(cx, cy) for cx, cy in cells[1:-1]]
-        return waypoints + [goal]      # end at the destination itself, not at its cell's centre
+        # end at the destination itself, or, when it lies against a wall, at the open cell nearest it
+        self.path_end = goal if end == g.cell(*goal) else g.centre(*end)
+        return waypoints + [self.path_end]
 
     def _follow(self, x: float, y: float, yaw: float, near: list[float], speed: float) -> tuple[float, float]:
         """Pure pursuit to the path, plus a repulsive turn from obstacles nearer than d_t."""
         p = self.params
+        if self._backoff > 0:
+            self._backoff -= 1
+            return -0.15, self._backoff_turn
+        ahead = min(near[0], near[1], near[-1]) if len(near) >= 3 else math.inf
+        if ahead < p.wedged_m:
+            # wedged against a wall end: reverse, turning toward the freer side
+            self._backoff = p.backoff_steps
+            self._backoff_turn = p.turn_radps / 2 if near[1] > near[-1] else -p.turn_radps / 2
+            return -0.15, self._backoff_turn
         while len(self.path) > 1 and math.hypot(self.path[0][0] - x, self.path[0][1] - y) < p.lookahead_m:
             self.path.pop(0)
         tx, ty = self.path[0]
@@ -228,6 +291,9 @@ class Explorer:
                 push -= math.sin(angle) * strength
                 if abs(wrap(angle)) < math.pi / 3:
                     v *= max(0.2, d / p.potential_m)
+        # The push steers a robot that drives; one that turns on the spot (a round robot can)
+        # must not have its turn cancelled by it, or it stays facing the wall for ever.
+        push *= min(1.0, v / max(speed, 1e-9))
         return v, max(-p.turn_radps, min(p.turn_radps, w + push))
 
 

@@ -136,23 +136,50 @@ def path_to(field: np.ndarray, goal: tuple[int, int]) -> list[tuple[int, int]] |
     return path
 
 
-def shortcut(path: list[tuple[int, int]], blocked: np.ndarray) -> list[tuple[int, int]]:
-    """Fewer waypoints: drop those a straight, unblocked line can skip."""
+def shortcut(path: list[tuple[int, int]], blocked: np.ndarray, keep_clear: bool = False) -> list[tuple[int, int]]:
+    """Fewer waypoints: drop those a straight, unblocked line can skip.
+
+    With ``keep_clear``, ``blocked`` marks cells a shortcut should stay out of (near walls)
+    although the path itself may pass them: a straight line may then cross only the
+    blocked cells that the path crosses between the same two waypoints."""
     if len(path) <= 2:
         return path
     out = [path[0]]
     i = 0
     while i < len(path) - 1:
         j = len(path) - 1
-        while j > i + 1 and not _clear(path[i], path[j], blocked):
+        while j > i + 1 and not clear_line(path[i], path[j], blocked, path[i:j + 1] if keep_clear else None):
             j -= 1
         out.append(path[j])
         i = j
     return out
 
 
-def _clear(a: tuple[int, int], b: tuple[int, int], blocked: np.ndarray) -> bool:
+def clear_line(a: tuple[int, int], b: tuple[int, int], blocked: np.ndarray, allowed=None) -> bool:
+    """Whether the straight line between two cells crosses no blocked cell (but those in ``allowed``)."""
     n = int(max(abs(b[0] - a[0]), abs(b[1] - a[1]))) * 2 + 1
     xs = np.linspace(a[0], b[0], n).round().astype(int)
     ys = np.linspace(a[1], b[1], n).round().astype(int)
-    return not blocked[ys, xs].any()
+    hit = blocked[ys, xs]
+    if not hit.any():
+        return True
+    if allowed is None:
+        return False
+    on_path = set(allowed)
+    return all((int(x), int(y)) in on_path for x, y in zip(xs[hit], ys[hit]))
+
+
+def nearest_open(blocked: np.ndarray, cell: tuple[int, int], radius: int) -> tuple[int, int] | None:
+    """The unblocked cell nearest ``cell`` within ``radius`` cells (itself if open), or None.
+    A destination against a wall lies inside the inflated wall; this is where to go instead."""
+    x, y = cell
+    if not blocked[y, x]:
+        return cell
+    rows, cols = blocked.shape
+    x0, y0 = max(x - radius, 0), max(y - radius, 0)
+    window = ~blocked[y0:min(y + radius + 1, rows), x0:min(x + radius + 1, cols)]
+    ys, xs = np.nonzero(window)
+    if len(xs) == 0:
+        return None
+    k = int(np.argmin((xs + x0 - x) ** 2 + (ys + y0 - y) ** 2))
+    return int(xs[k] + x0), int(ys[k] + y0)

@@ -83,9 +83,12 @@ def test_the_lowest_cost_worker_wins_a_slot():
 def test_followers_left_behind_make_the_leader_wait_until_they_catch_up():
     stand_ins = Stand_ins()
     stand_ins.far = set(range(1, N_WORKERS + 1))   # every follower reports it is too far behind
-    h = run_protocol(stand_ins, 700)
+    h = run_protocol(stand_ins, 1)
     leader = h.robots[0].vm.globals
-    assert leader["state"] == "lead" and leader["waiting"] == 1 and leader["arrived"] == 0
+    while leader["state"] != "lead":
+        h.run(1)
+    h.run(100)
+    assert leader["waiting"] == 1 and leader["arrived"] == 0
     calls_while_waiting = stand_ins.go_to_calls
     h.run(50)
     assert stand_ins.go_to_calls == calls_while_waiting            # it did not move
@@ -93,3 +96,18 @@ def test_followers_left_behind_make_the_leader_wait_until_they_catch_up():
     h.run(60)
     assert leader["waiting"] == 0 and leader["arrived"] == 1        # it moved on and arrived
     assert all(r.vm.globals["arrived"] == 1 for r in h.robots.values())   # and everyone heard
+
+
+def test_a_follower_stuck_for_good_does_not_freeze_the_chain():
+    stand_ins = Stand_ins()
+    stand_ins.far = set(range(1, N_WORKERS + 1))   # no follower ever catches up
+    h = run_protocol(stand_ins, 1)
+    leader = h.robots[0].vm.globals
+    while leader["state"] != "lead":
+        h.run(1)
+    h.run(50)
+    calls = stand_ins.go_to_calls
+    assert leader["waiting"] == 1
+    wait_timeout = h.robots[0].vm.globals["WAIT_TIMEOUT"]
+    h.run(2 * wait_timeout)
+    assert stand_ins.go_to_calls > calls and leader["arrived"] == 1   # it went on without it

@@ -1,0 +1,117 @@
+"""Following a neighbour along the way it went, not straight at it.
+
+A worker in a chain sees its parent only by range and bearing. Heading straight
+for it works in the open, but in a maze the parent turns a corner and the
+straight line runs into the wall end. So the follower drops breadcrumbs: each
+step it turns the parent's range and bearing into a point of its own odometry
+frame (wheel odometry: where the follower has moved since it started, in its own
+frame; no map and no positioning), and drives from crumb to crumb. The crumbs
+are the parent's own path, which went round the corner.
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+from buzzpy.behaviours.seeking import toward
+from buzzpy.behaviours.sgba import Ranges, wrap
+
+
+@dataclass(frozen=True)
+class TrailParams:
+    spacing_m: float = 0.15        # a new crumb when the parent has moved this far
+    reached_m: float = 0.25        # a crumb this close is passed
+    max_crumbs: int = 400          # 60 m of trail at 0.15 m
+    speed_mps: float = 0.4
+    stuck_steps: int = 30          # no closer to the crumb in this many steps: stuck ...
+    backoff_steps: int = 10        # ... so reverse, turning, for this many
+
+
+@dataclass
+class Odometry:
+    """The robot's position in its own starting frame, from how it moved each step."""
+
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+
+    def advance(self, forward_m: float, left_m: float, yaw: float) -> None:
+        """Add one step's displacement, measured in the robot's frame, and the new heading."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        self.x += c * forward_m - s * left_m
+        self.y += s * forward_m + c * left_m
+        self.yaw = yaw
+
+    def to_local(self, px: float, py: float) -> tuple[float, float]:
+        """A point of the odometry frame as (distance, bearing) from the robot."""
+        dx, dy = px - self.x, py - self.y
+        return math.hypot(dx, dy), wrap(math.atan2(dy, dx) - self.yaw)
+
+
+@dataclass
+class TrailFollower:
+    params: TrailParams = field(default_factory=TrailParams)
+    odometry: Odometry = field(default_factory=Odometry)
+    crumbs: deque = field(default_factory=deque)
+    parent: int | None = None
+    _best: float = math.inf        # nearest the robot has been to the crumb it chases
+    _since: int = 0                # steps since it last got nearer
+    _backoff: int = 0              # steps left reversing
+    _turn: float = 0.8             # the backing turn; alternates, so two stuck robots part
+
+    def observe(self, parent: int, distance_m: float, bearing: float) -> None:
+        """Where the parent is now (range and bearing): a crumb if it has moved on."""
+        if parent != self.parent:                 # a new parent: its old trail means nothing
+            self.parent, self.crumbs = parent, deque()
+        o = self.odometry
+        heading = o.yaw + bearing
+        point = (o.x + distance_m * math.cos(heading), o.y + distance_m * math.sin(heading))
+        if not self.crumbs or math.dist(point, self.crumbs[-1]) >= self.params.spacing_m:
+            self.crumbs.append(point)
+            while len(self.crumbs) > self.params.max_crumbs:
+                self.crumbs.popleft()
+
+    def step(self, distance_m: float, r: Ranges, stop_m: float, bearing: float = math.pi) -> tuple[float, float]:
+        """(forward, turn) along the trail; stops ``stop_m`` from the parent (call observe first).
+        ``bearing`` is the parent's: when it is nearly ahead with nothing nearer in the way,
+        the robot heads straight for it."""
+        if distance_m <= stop_m:
+            return 0.0, 0.0
+        o, p = self.odometry, self.params
+        if self._in_clear_view(distance_m, bearing, r):
+            while len(self.crumbs) > 1:          # nothing in between: the trail can be skipped
+                self.crumbs.popleft()
+        # passed crumbs, and crumbs the robot is nearer to a later one than to them, are done
+        while len(self.crumbs) > 1:
+            d0 = math.dist((o.x, o.y), self.crumbs[0])
+            if d0 < p.reached_m or math.dist((o.x, o.y), self.crumbs[1]) < d0 - 0.05:
+                self.crumbs.popleft()
+                self._best, self._since = math.inf, 0
+            else:
+                break
+        cx, cy = self.crumbs[-1] if len(self.crumbs) == 1 else self.crumbs[0]
+        crumb_distance, crumb_bearing = o.to_local(cx, cy)
+        if self._backoff > 0:
+            self._backoff -= 1
+            return -0.1, self._turn
+        if crumb_distance < self._best - 0.05:
+            self._best, self._since = crumb_distance, 0
+        else:
+            self._since += 1
+            if self._since > p.stuck_steps:       # pinned by a wall end or another robot
+                self._best, self._since = math.inf, 0
+                self._backoff = p.backoff_steps
+                self._turn = -self._turn
+                return -0.1, self._turn
+        # slow down as the parent gets near, whatever crumb is being chased
+        scale = min(1.0, (distance_m - stop_m) / 0.5)
+        return toward(max(crumb_distance, stop_m + 0.5), crumb_bearing, r, stop_m,
+                      speed_mps=p.speed_mps * max(scale, 0.2))
+
+    @staticmethod
+    def _in_clear_view(distance_m: float, bearing: float, r: Ranges) -> bool:
+        """The parent is close, nearly straight ahead, and the range sensors see nothing nearer."""
+        if distance_m > 2.0 or abs(bearing) > math.radians(25):
+            return False
+        return min(r.front, r.front_left if bearing > 0 else r.front_right) > distance_m - 0.1
