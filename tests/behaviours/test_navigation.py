@@ -7,7 +7,7 @@ import numpy as np
 
 from buzzpy.behaviours.explorer import Explorer
 from buzzpy.behaviours.grid import OccupancyGrid
-from buzzpy.behaviours.planning import cost_field, inflate, path_to
+from buzzpy.behaviours.planning import cost_field, inflate, nearest_open, path_to, shortcut
 from buzzpy.behaviours.sgba import FAR, FORWARD, ROTATE_TO_GOAL, SGBA, WALL_FOLLOWING, Ranges, fuse
 
 OPEN = Ranges(front=FAR + 1, left=FAR + 1, right=FAR + 1, back=FAR + 1)
@@ -126,3 +126,48 @@ def test_a_scan_marks_free_space_and_hits_and_maps_merge():
     idx, values = a.delta()
     b.merge(idx, values)
     assert np.array_equal(a.occupied(), b.occupied()) and np.array_equal(a.free(), b.free())
+
+
+def test_a_destination_against_a_wall_is_reached_at_the_open_cell_nearest_it():
+    blocked = np.zeros((5, 5), dtype=bool)
+    blocked[:, 4] = True
+    assert nearest_open(blocked, (4, 2), 2) == (3, 2)
+    assert nearest_open(blocked, (1, 1), 2) == (1, 1)
+    assert nearest_open(np.ones((3, 3), dtype=bool), (1, 1), 1) is None
+
+
+def test_shortcuts_keep_off_walls_the_path_itself_kept_off():
+    near_walls = np.zeros((5, 9), dtype=bool)
+    near_walls[2, 4] = True                       # one cell near a wall, in the middle
+    path = [(0, 2), (1, 1), (2, 1), (3, 1), (4, 1), (5, 1), (6, 1), (7, 1), (8, 2)]
+    # the straight line (0,2)-(8,2) crosses the near-wall cell the path avoided: not taken
+    assert (8, 2) != shortcut(path, near_walls, keep_clear=True)[1]
+    path_through = [(x, 2) for x in range(9)]    # a path that had to pass it may be straightened
+    assert shortcut(path_through, near_walls, keep_clear=True) == [(0, 2), (8, 2)]
+
+
+def _corridor_explorer():
+    """A 6 m x 6 m map, all seen free, with a wall across x = 3 m from y = 0 to 4 m."""
+    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
+    g = ex.grid
+    g.logodds[:, :] = -5
+    wall_x = int(3.0 / g.cell_m)
+    g.logodds[: int(4.0 / g.cell_m), wall_x] = 50
+    return ex
+
+
+def test_sight_of_a_destination_needs_no_mapped_wall_in_between():
+    ex = _corridor_explorer()
+    assert ex.sees(1.0, 1.0, (2.0, 2.0))
+    assert not ex.sees(2.0, 1.0, (4.0, 1.0))
+
+
+def test_go_to_plans_round_the_wall_and_arrives_within_sight():
+    ex = _corridor_explorer()
+    path = ex._plan(1.0, 1.0, (5.0, 1.0))
+    assert path[-1] == (5.0, 1.0)
+    assert max(py for _, py in path) > 4.0            # round the end of the wall, not through it
+    _, _, arrived = ex.go_to_step(2.5, 1.0, 0.0, 0.0, (4.0, 1.0), [9.0] * 8, sight_m=3.0)
+    assert not arrived                                    # 1.5 m away but behind the wall
+    _, _, arrived = ex.go_to_step(4.5, 2.5, 0.0, 1.0, (4.0, 1.0), [9.0] * 8, sight_m=3.0)
+    assert arrived

@@ -1,0 +1,72 @@
+"""Chain following: a follower keeps to its parent's path round a corner instead of cutting it."""
+import math
+
+from buzzpy.behaviours.sgba import FAR, Ranges
+from buzzpy.behaviours.trail import Odometry, TrailFollower
+
+OPEN = Ranges(FAR, FAR, FAR, FAR)
+# something 0.5 m ahead all the time (as in a corridor with the parent round a bend):
+# the parent is not in clear view, so the follower must keep to the trail
+HEMMED = Ranges(0.5, FAR, FAR, FAR, front_left=0.5, front_right=0.5)
+DT = 0.1
+
+
+def parent_path(t: float) -> tuple[float, float]:
+    """East for 3 m, then north, at 0.3 m/s."""
+    s = 0.3 * t
+    return (s, 0.0) if s <= 3.0 else (3.0, min(s - 3.0, 3.0))
+
+
+def run_follower(seconds: float, ranges: Ranges = HEMMED, stop_m: float = 0.7):
+    follower = TrailFollower()
+    x, y, yaw = -0.8, 0.0, 0.0
+    trace = []
+    for k in range(int(seconds / DT)):
+        px, py = parent_path(k * DT)
+        distance = math.hypot(px - x, py - y)
+        bearing = math.atan2(py - y, px - x) - yaw
+        follower.observe(7, distance, bearing)
+        v, w = follower.step(distance, ranges, stop_m, bearing)
+        # the robot moves; its odometry sees the same displacement in its own frame
+        nyaw = yaw + w * DT
+        dx, dy = v * DT * math.cos(yaw), v * DT * math.sin(yaw)
+        c, s = math.cos(yaw), math.sin(yaw)
+        follower.odometry.advance(c * dx + s * dy, -s * dx + c * dy, follower.odometry.yaw + w * DT)
+        x, y, yaw = x + dx, y + dy, nyaw
+        trace.append((x, y))
+    return trace, (x, y)
+
+
+def test_follower_goes_round_the_corner_the_parent_turned():
+    trace, end = run_follower(30.0)
+    # the corner is at (3, 0): the follower passes near it instead of cutting across
+    assert min(math.hypot(tx - 3.0, ty) for tx, ty in trace) < 0.35
+    assert all(not (1.0 < tx < 2.6 and 0.5 < ty) for tx, ty in trace)    # never inside the bend
+    # and it ends behind the parent, about the stop distance away
+    assert 0.5 < math.hypot(end[0] - 3.0, end[1] - 3.0) < 1.1
+
+
+def test_in_clear_view_the_follower_heads_straight_for_its_parent():
+    trace, _ = run_follower(30.0, ranges=OPEN)
+    assert min(math.hypot(tx - 3.0, ty) for tx, ty in trace) > 0.35      # nothing in the way: it cuts the bend
+
+
+def test_a_new_parent_starts_a_new_trail_and_odometry_is_in_the_robots_frame():
+    f = TrailFollower()
+    f.observe(1, 2.0, 0.0)
+    f.observe(1, 3.0, 0.0)
+    assert len(f.crumbs) == 2
+    f.observe(2, 1.0, math.pi / 2)
+    assert list(f.crumbs) == [(0.0, 1.0)] or math.dist(f.crumbs[0], (0.0, 1.0)) < 1e-9
+    o = Odometry()
+    o.advance(1.0, 0.0, math.pi / 2)        # 1 m ahead, then facing left
+    o.advance(1.0, 0.0, math.pi / 2)        # 1 m in the new heading
+    assert math.dist((o.x, o.y), (1.0, 1.0)) < 1e-9
+    assert abs(o.to_local(1.0, 2.0)[1]) < 1e-9   # a point straight ahead has bearing 0
+
+
+def test_a_pinned_follower_backs_off_and_tries_again():
+    f = TrailFollower()
+    f.observe(1, 2.0, 0.0)
+    commands = [f.step(2.0, OPEN, 0.7, 0.3) for _ in range(f.params.stuck_steps + 3)]   # it never moves
+    assert any(v < 0 for v, _ in commands)
