@@ -56,6 +56,7 @@ class MissionHost:
         self.followers: dict[int, SGBA] = {}   # bug-style steering toward a neighbour, round obstacles
         self.trails: dict[int, TrailFollower] = {}   # following a parent along its way (chains)
         self._last_poses = None
+        self.forgotten: set[int] = set()        # guides between rounds: the last source's readings are ignored
         self.approach: dict[int, list] = {}    # per robot: [best distance, when, bug mode until]
         self.first_detection = Detection()
         self.best_reading: dict[int, tuple[float, float, float]] = {}   # guide -> (intensity, x, y)
@@ -86,6 +87,7 @@ class MissionHost:
         dt = world.scenario.dt_s
         r.robot.vm.set_global("n_guides", n_guides)
         r.robot.vm.set_global("n_workers", world.scenario.workers)
+        r.robot.vm.set_global("n_targets", len(world.arena.targets))
 
         def reading():
             return world.readings[idx]
@@ -115,6 +117,7 @@ class MissionHost:
             return None
 
         def seek_target(vm, args):
+            self.forgotten.discard(rid)
             rd = reading()
             _, intensity = rd["radiation"]
             v, w, close = self.seekers[rid].step(float(intensity), ranges(), dt)
@@ -256,8 +259,15 @@ class MissionHost:
                 vm.strings.register(key)
             return Table({"x": float(np.float32(x)), "y": float(np.float32(y))})
 
+        def forget_target(vm, args):
+            """Start a new round: readings of the last source no longer say where the next one is."""
+            self.best_reading.pop(r.rid, None)
+            self.ranges_to_source.pop(r.rid, None)
+            self.forgotten.add(r.rid)      # until it closes in on a source again (seek_target)
+            return None
+
         return {"explore": explore, "go_to": go_to, "go_home": go_home, "explored": explored,
-                "target_estimate": target_estimate}
+                "target_estimate": target_estimate, "forget_target": forget_target}
 
     # ------------------------------------------------------------ every step
     def _in_range(self, world, index: int, other_rid: int) -> bool:
@@ -287,7 +297,7 @@ class MissionHost:
             detected, intensity = rd.get("radiation", (False, 0.0))
             if detected and self.first_detection.time_s is None:
                 self.first_detection = Detection(world.time_s, r.rid)
-            if detected and r.rid in self.explorers:
+            if detected and r.rid in self.explorers and r.rid not in self.forgotten:
                 x, y, _ = rd["pose"]
                 best = self.best_reading.get(r.rid)
                 if best is None or intensity > best[0]:
