@@ -242,6 +242,15 @@ class MissionHost:
             drive(v, w)
             return 1 if arrived else 0
 
+        def approach_home(vm, args):
+            """Edge on toward home while waiting there (quorum, free), so that a guide which
+            counted as home from a distance does not block the street for the next one."""
+            x, y, yaw = pose()
+            v, w, arrived = ex.go_to_step(x, y, yaw, world.time_s, world.arena.home, near(),
+                                          tolerance_m=self.params.home_radius_m, stall_arrive_m=0.0)
+            drive(0.0, 0.0) if arrived else drive(v, w)
+            return None
+
         def explored(vm, args):
             return float(ex.grid.known().mean())
 
@@ -267,7 +276,8 @@ class MissionHost:
             return None
 
         return {"explore": explore, "go_to": go_to, "go_home": go_home, "explored": explored,
-                "target_estimate": target_estimate, "forget_target": forget_target}
+                "target_estimate": target_estimate, "forget_target": forget_target,
+                "approach_home": approach_home}
 
     # ------------------------------------------------------------ every step
     def _in_range(self, world, index: int, other_rid: int) -> bool:

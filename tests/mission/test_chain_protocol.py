@@ -33,6 +33,8 @@ class Stand_ins:
             "seek_target": lambda: 1,
             "target_estimate": lambda: {"x": 20.0, "y": 20.0},
             "go_home": lambda: 1,
+            "approach_home": lambda: None,
+            "forget_target": lambda: None,
             "go_to": self.go_to,
             "follow": lambda rid, stop: 150.0 if robot.rid in self.far else 60.0,
             "sgba_explore": lambda: "forward",
