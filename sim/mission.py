@@ -7,8 +7,11 @@ neighbours; guides also their pose, lidar scans and the map built from them.
 
 Worker natives: ``sgba_explore()``, ``sgba_home()``, ``seek_target()``,
 ``seek_neighbor(rid, stop_cm)``, ``follow(rid, stop_cm)``, ``hold()``.
-Guide natives: ``explore()``, ``go_home()``, ``go_to(x, y[, speed])``,
-``seek_target()``, ``follow(rid, stop_cm)``, ``hold()``, ``explored()``.
+Guide natives: ``explore()``, ``go_home()``, ``approach_home()``, ``go_to(x, y[, speed])``,
+``seek_target()``, ``target_estimate()``, ``forget_target()``, ``follow(rid, stop_cm)``,
+``hold()``, ``explored()``. ``follow`` uses the robot's wheel odometry (its own
+displacement each step, in its own frame), which the host integrates from the
+simulated motion: a worker never sees its position in the arena.
 """
 from __future__ import annotations
 
