@@ -67,7 +67,7 @@ class DaskBackend:
             # suspected (and retried), not runs that merely waited in its queue
             with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
                 self.cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1,
-                                            processes=True, dashboard_address=None, silence_logs=logging.ERROR,
+                                            processes=True, dashboard_address=":0", silence_logs=logging.ERROR,
                                             memory_limit=memory_limit or "auto")
             self.client = Client(self.cluster)
         self._runs: dict[str, Run] = {}
