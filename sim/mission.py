@@ -127,16 +127,23 @@ class MissionHost:
             drive(v, w)
             return 1 if close else 0
 
-        def seek_neighbor(vm, args):
-            """Go toward neighbour ``rid`` until ``stop_cm`` from it, around obstacles
-            (SGBA with the neighbour's bearing as its heading); returns the distance in cm."""
+        def sighted(vm, args):
+            """(rid, stop m, distance m, azimuth) of the neighbour named by (rid, stop_cm),
+            or None, having stopped the wheels, when it is not heard."""
             other, stop_cm = expect_int(args[1]), expect_number(args[2]) if len(args) > 2 else 60.0
             seen = neighbour(vm, other)
             if seen is None:
                 drive(0.0, 0.0)
                 return None
-            distance, azimuth = seen
-            stop = stop_cm / 100.0
+            return other, stop_cm / 100.0, seen[0], seen[1]
+
+        def seek_neighbor(vm, args):
+            """Go toward neighbour ``rid`` until ``stop_cm`` from it, around obstacles
+            (SGBA with the neighbour's bearing as its heading); returns the distance in cm."""
+            target = sighted(vm, args)
+            if target is None:
+                return None
+            _, stop, distance, azimuth = target
             if distance <= stop:
                 drive(0.0, 0.0)
                 return distance * 100.0
@@ -164,14 +171,12 @@ class MissionHost:
         def follow(vm, args):
             """Keep ``stop_cm`` behind neighbour ``rid`` along the way it went (breadcrumbs
             in this robot's odometry frame); returns the distance in cm, nil if out of sight."""
-            other, stop_cm = expect_int(args[1]), expect_number(args[2]) if len(args) > 2 else 60.0
-            seen = neighbour(vm, other)
-            if seen is None:
-                drive(0.0, 0.0)
+            target = sighted(vm, args)
+            if target is None:
                 return None
-            distance, azimuth = seen
+            other, stop, distance, azimuth = target
             trail.observe(other, distance, azimuth)
-            drive(*trail.step(distance, ranges(), stop_cm / 100.0, azimuth))
+            drive(*trail.step(distance, ranges(), stop, azimuth))
             return distance * 100.0
 
         natives = {"hold": hold, "seek_target": seek_target, "seek_neighbor": seek_neighbor, "follow": follow}

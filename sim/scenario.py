@@ -115,16 +115,20 @@ class Scenario:
 
     @classmethod
     def from_toml(cls, path: str) -> "Scenario":
-        try:
-            with open(path, "rb") as f:
-                data = tomllib.load(f)
-        except OSError as err:
-            raise ScenarioError(f"cannot read scenario '{path}': {err.strerror}") from None
-        except tomllib.TOMLDecodeError as err:
-            raise ScenarioError(f"{path}: {err}") from None
-        return cls.from_dict(data, os.path.dirname(path) or ".")
+        return cls.from_dict(read_toml(path, "scenario", ScenarioError), os.path.dirname(path) or ".")
 
     def with_changes(self, **changes) -> "Scenario":
         arena_changes = {k[6:]: changes.pop(k) for k in list(changes) if k.startswith("arena_")}
         arena = replace(self.arena, **arena_changes) if arena_changes else self.arena
         return replace(self, arena=arena, **changes).validated()
+
+
+def read_toml(path: str, what: str, error: type[Exception]) -> dict:
+    """A TOML file's tables, or ``error`` saying which file and why it could not be read."""
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except OSError as err:
+        raise error(f"cannot read {what} '{path}': {err.strerror}") from None
+    except tomllib.TOMLDecodeError as err:
+        raise error(f"{path}: {err}") from None

@@ -29,10 +29,9 @@ import hashlib
 import itertools
 import json
 import os
-import tomllib
 from dataclasses import dataclass, field
 
-from buzzpy.sim.scenario import Scenario, ScenarioError
+from buzzpy.sim.scenario import Scenario, ScenarioError, read_toml
 
 DEFAULT_WALL_LIMIT_S = 3600.0
 
@@ -168,12 +167,5 @@ def _as_input(resolved: dict) -> dict:
 
 
 def load(path: str) -> Sweep:
-    try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-    except OSError as err:
-        raise SweepError(f"cannot read sweep '{path}': {err.strerror}") from None
-    except tomllib.TOMLDecodeError as err:
-        raise SweepError(f"{path}: {err}") from None
-    sweep = expand(data, os.path.dirname(os.path.abspath(path)))
+    sweep = expand(read_toml(path, "sweep", SweepError), os.path.dirname(os.path.abspath(path)))
     return Sweep(sweep.name, sweep.runs, sweep.wall_limit_s, source=path, series=sweep.series)
