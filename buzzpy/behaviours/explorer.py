@@ -24,7 +24,7 @@ from buzzpy.behaviours.sgba import wrap
 @dataclass(frozen=True)
 class Params:
     cell_m: float = 0.2
-    inflate_m: float = 0.0           # walls grown by this (0: a robot, 0.07 m in radius, fits in a free 0.2 m cell; the clearance cost keeps paths off walls)
+    inflate_m: float = 0.15          # robot radius + margin
     speed_mps: float = 0.6
     turn_radps: float = 1.5
     lookahead_m: float = 0.5
@@ -75,19 +75,9 @@ class Explorer:
     def observe(self, x: float, y: float, yaw: float, scan: np.ndarray, max_m: float) -> None:
         self.grid.integrate_scan(x, y, yaw, np.asarray(scan, dtype=float), max_m)
 
-    def _blocked(self, unknown_blocks: bool, at: tuple[float, float] | None = None) -> np.ndarray:
-        """Cells a path may not enter: walls grown by the robot's radius and a margin (and unknown
-        cells if asked). Around ``at``, the robot's own position, only the walls themselves
-        count: a robot squeezed between trees stands inside their margins and must still get out."""
+    def _blocked(self, unknown_blocks: bool) -> np.ndarray:
         g = self.grid
-        cells = int(math.ceil(self.params.inflate_m / g.cell_m - 1e-9))
-        occupied = g.occupied()
-        blocked = inflate(occupied, cells)
-        if at is not None:
-            ax, ay = g.cell(*at)
-            r = cells + 1
-            window = (slice(max(ay - r, 0), ay + r + 1), slice(max(ax - r, 0), ax + r + 1))
-            blocked[window] &= occupied[window]
+        blocked = inflate(g.occupied(), max(1, int(math.ceil(self.params.inflate_m / g.cell_m))))
         if unknown_blocks:
             blocked |= ~g.known()
         return blocked
@@ -105,7 +95,7 @@ class Explorer:
         clusters = g.frontiers(self.params.min_frontier_cells)
         if not clusters:
             return None
-        blocked = self._blocked(unknown_blocks=True, at=(x, y))
+        blocked = self._blocked(unknown_blocks=True)
         near_walls = self._near_walls()
         field_ = cost_field(blocked, start, extra_cost=np.where(near_walls, p.clearance_cost, 0.0))
         self._last_field, self._last_blocked = field_, blocked | near_walls
@@ -255,7 +245,7 @@ class Explorer:
 
     def _plan_on(self, x: float, y: float, goal: tuple[float, float], known_only: bool) -> list[tuple[float, float]]:
         g = self.grid
-        blocked = self._blocked(unknown_blocks=known_only, at=(x, y))
+        blocked = self._blocked(unknown_blocks=known_only)
         near_walls = self._near_walls()
         extra = np.where(g.known(), 0.0, self.params.unknown_cost) + np.where(near_walls, self.params.clearance_cost, 0.0)
         end = nearest_open(blocked, g.cell(*goal), int(math.ceil(self.params.stall_arrive_m / g.cell_m)))
