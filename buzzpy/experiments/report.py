@@ -112,11 +112,7 @@ def plot_model(table: pd.DataFrame, path: str) -> bool:
         ax.scatter(group["model_time_s"], group["mean_time_s"], label=strategy or "(no strategy)")
     top = max(data["model_time_s"].max(), data["mean_time_s"].max()) * 1.1
     ax.plot([0, top], [0, top], color="grey", linestyle=":", label="model = empirical")
-    ax.set_xlabel("model E[T_n] (s)")
-    ax.set_ylabel("empirical mean time (s)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    ax.set_title("Model against simulation")
+    _label(ax, "model E[T_n] (s)", "empirical mean time (s)", "Model against simulation")
     _save(fig, path)
     return True
 
@@ -129,13 +125,17 @@ def plot_coverage(curves: pd.DataFrame, path: str) -> bool:
     fig, ax = plt.subplots(figsize=(6, 4))
     for strategy, group in curves.groupby("strategy"):
         ax.plot(group["window_start_s"], group["coverage"], label=strategy or "(no strategy)")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("new area per window (fraction of free area)")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    ax.set_title("Incremental coverage")
+    _label(ax, "time (s)", "new area per window (fraction of free area)", "Incremental coverage")
     _save(fig, path)
     return True
+
+
+def _label(ax, xlabel: str, ylabel: str, title: str) -> None:
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.set_title(title)
 
 
 def _save(fig, path: str) -> None:

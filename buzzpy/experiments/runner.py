@@ -32,9 +32,6 @@ class Backend(Protocol):
 class InProcess:
     """Runs each task when its results are asked for, here, in order."""
 
-    def __init__(self) -> None:
-        self._pending: list = []
-
     def submit(self, run: Run, program, wall_limit_s: float) -> object:
         return (run, program, wall_limit_s)
 
@@ -122,11 +119,9 @@ def run_sweep(sweep: Sweep, store: ResultStore, backend: Backend, retry_errors: 
               on_row: Callable[[dict], None] | None = None, limit: int | None = None) -> SweepSummary:
     """Run the sweep's unfinished runs on ``backend``, adding each row to ``store`` as it arrives."""
     done = store.finished_ids(include_failed_errors=not retry_errors)
-    todo = [r for r in sweep.runs if r.run_id not in done]
-    if limit is not None:
-        todo = todo[:limit]
-    summary = SweepSummary(total=len(sweep.runs), skipped=len(sweep.runs) - len([r for r in sweep.runs
-                                                                               if r.run_id not in done]))
+    unfinished = [r for r in sweep.runs if r.run_id not in done]
+    summary = SweepSummary(total=len(sweep.runs), skipped=len(sweep.runs) - len(unfinished))
+    todo = unfinished if limit is None else unfinished[:limit]
     if not todo:
         return summary
     programs = compile_scripts(todo)
