@@ -26,6 +26,7 @@ from buzzpy.swarm.inbox import process_messages
 from buzzpy.swarm.packet import DEFAULT_BUDGET, PacketDecoder, build_packet
 from buzzpy.swarm.state import SwarmState, swarm_state
 from buzzpy.vm.api import VM
+from buzzpy.vm.values import Closure, NativeClosure
 
 
 @dataclass(frozen=True, slots=True)
@@ -83,25 +84,27 @@ class Robot:
         if self.error is not None:
             return None
         self.steps += 1
-        messages, neighbours = self._receive(deliveries)
-        set_neighbors(self.vm, neighbours)
-        self._guard(process_messages, self.vm, self.swarm, messages)
+        vm = self.vm
+        swarm = self.swarm
+        messages, neighbours = self._receive(deliveries, swarm.counters)
+        set_neighbors(vm, neighbours)
+        self._guard(process_messages, vm, swarm, messages)
         if self.error is None and before_step is not None:
             before_step(self)
-        if self.error is None and self.vm.has_function("step"):
-            self._guard(self.vm.call, "step")
+        step = vm.globals.get("step")
+        if self.error is None and type(step) in (Closure, NativeClosure):
+            self._guard(vm.call_closure, step, ())
         if self.error is not None:
             return None
-        self.swarm.tick_list_timer()
-        return build_packet(self.vm, self.rid, self.swarm.out, self.counters, self.budget)
+        swarm.tick_list_timer()
+        return build_packet(vm, self.rid, swarm.out, swarm.counters, self.budget)
 
     def stop(self) -> None:
         """Call ``destroy()`` if the script defines it."""
         if self.error is None and self.vm.has_function("destroy"):
             self._guard(self.vm.call, "destroy")
 
-    def _receive(self, deliveries: list[Delivery]):
-        counters = self.counters
+    def _receive(self, deliveries: list[Delivery], counters: TrafficCounters):
         messages = []
         neighbours: dict[int, tuple[float, float, float]] = {}
         for d in deliveries:

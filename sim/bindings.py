@@ -109,20 +109,33 @@ def _returns_nil(fn):
     return native
 
 
-def _ranges(distances: np.ndarray, angles: list[float], window_m: float, proximity: bool) -> Table:
-    """A 0-indexed table of {angle, distance (m, absent when nothing is in range)[, value]}."""
-    t = Table()
+def ranger_rows(distances: np.ndarray, window_m: float, proximity: bool) -> list[tuple[list, list | None]]:
+    """Every robot's ranger readings as float32 Python lists: (distances, values or None).
+
+    Converting the whole [N, R] array at once costs about as much as converting one
+    robot's row, and this runs every step."""
     d32 = distances.astype(np.float32).tolist()
-    if proximity:  # ARGoS-style value: 0 when nothing is near, rising to 1 at contact
-        values = np.clip(1.0 - distances / window_m, 0.0, 1.0).astype(np.float32).tolist()
-    for k, (d, a) in enumerate(zip(d32, angles)):
+    if not proximity:
+        return [(row, None) for row in d32]
+    # ARGoS-style value: 0 when nothing is near, rising to 1 at contact
+    values = np.clip(1.0 - distances / window_m, 0.0, 1.0).astype(np.float32).tolist()
+    return list(zip(d32, values))
+
+
+def _ranges(rows: tuple[list, list | None], angles: list[float]) -> Table:
+    """A 0-indexed table of {angle, distance (m, absent when nothing is in range)[, value]}."""
+    distances, values = rows
+    d = {}
+    inf = math.inf
+    for k, a in enumerate(angles):
         entry = {"angle": a}
-        if d != math.inf:
-            entry["distance"] = d
-        if proximity:
+        dist = distances[k]
+        if dist != inf:
+            entry["distance"] = dist
+        if values is not None:
             entry["value"] = values[k]
-        t.d[k] = Table(entry)
-    return t
+        d[k] = Table(entry)
+    return Table(d)
 
 
 IR_ANGLES = np.asarray(sensors.IR.angles, dtype=np.float32).tolist()
@@ -143,9 +156,9 @@ def publish(vm, kind: RobotKind, act: Actuators, readings: dict) -> None:
     if "wheels" in readings:
         g["wheels"] = Table({"left": f32(act.left_cms), "right": f32(act.right_cms)})
     if "proximity" in readings:
-        g["proximity"] = _ranges(readings["proximity"], IR_ANGLES, sensors.IR.max_m, True)
+        g["proximity"] = _ranges(readings["proximity_rows"], IR_ANGLES)
     if "ultrasound" in readings:
-        g["ultrasound"] = _ranges(readings["ultrasound"], US_ANGLES, sensors.ULTRASOUND.max_m, False)
+        g["ultrasound"] = _ranges(readings["ultrasound_rows"], US_ANGLES)
     if "radiation" in readings:
         detected, intensity = readings["radiation"]
         g["radiation"] = Table({"detected": 1 if detected else 0, "intensity": f32(intensity)})

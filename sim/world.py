@@ -223,13 +223,19 @@ class World:
             for k in np.flatnonzero(wanted(device)).tolist():
                 out[k][device] = values[k] if not isinstance(values, tuple) else (values[0][k], values[1][k])
 
+        def fill_ranger(device: str, spec: sensors.RangerSpec) -> None:
+            distances = sensors.rangers(self.arena, poses, spec, RADIUS_M, pairs, self.rng)
+            rows = bindings.ranger_rows(distances, spec.max_m, device == "proximity")
+            for k in np.flatnonzero(wanted(device)).tolist():
+                out[k][device] = distances[k]
+                out[k][device + "_rows"] = rows[k]   # the same, as float32 lists for the Buzz tables
+
         if wanted("proximity").any():
-            spec = sensors.RangerSpec(sensors.IR.angles, 0.0, sensors.IR.max_m, noise.get("proximity_m", 0.0))
-            fill("proximity", sensors.rangers(self.arena, poses, spec, RADIUS_M, pairs, self.rng))
+            fill_ranger("proximity",
+                        sensors.RangerSpec(sensors.IR.angles, 0.0, sensors.IR.max_m, noise.get("proximity_m", 0.0)))
         if wanted("ultrasound").any():
-            spec = sensors.RangerSpec(sensors.ULTRASOUND.angles, sensors.ULTRASOUND.min_m, sensors.ULTRASOUND.max_m,
-                                      noise.get("ultrasound_m", 0.0))
-            fill("ultrasound", sensors.rangers(self.arena, poses, spec, RADIUS_M, pairs, self.rng))
+            fill_ranger("ultrasound", sensors.RangerSpec(sensors.ULTRASOUND.angles, sensors.ULTRASOUND.min_m,
+                                                         sensors.ULTRASOUND.max_m, noise.get("ultrasound_m", 0.0)))
         if wanted("radiation").any():
             fill("radiation", sensors.radiation(poses, self.arena.targets))
         if wanted("beacon").any():

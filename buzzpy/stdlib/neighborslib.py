@@ -137,8 +137,10 @@ def set_neighbors(vm, neighbours: dict[int, tuple[float, float, float]]) -> None
     table = vm.globals.get("neighbors")
     if type(table) is not Table:
         return
-    for name in (POSES, "distance", "azimuth", "elevation"):
-        vm.strings.register(name)
+    if "neighbour_keys" not in vm.extensions:  # registered on first use, as the reference does
+        vm.extensions["neighbour_keys"] = True
+        for name in (POSES, "distance", "azimuth", "elevation"):
+            vm.strings.register(name)
     flat = f32_many([v for triple in neighbours.values() for v in triple])
     poses = Table()
     d = poses.d

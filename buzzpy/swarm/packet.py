@@ -21,15 +21,23 @@ from buzzpy.swarm.outqueue import OutQueue
 DEFAULT_BUDGET = 500
 
 
+_HEADERS: dict[int, bytes] = {}
+
+
 def header(sender: int) -> bytes:
-    return msgpack.packb(sender)
+    """The packet's first object, the sender id (cached: it is the same every step)."""
+    data = _HEADERS.get(sender)
+    if data is None:
+        data = _HEADERS[sender] = msgpack.packb(sender)
+    return data
 
 
 def build_packet(vm, sender: int, out: OutQueue, counters: TrafficCounters,
                  budget: int = DEFAULT_BUDGET) -> bytes:
     """Take messages from ``out`` while they fit; return the packet's bytes."""
-    parts = [header(sender)]
-    used = len(parts[0])
+    head = header(sender)
+    parts = [head]
+    used = len(head)
     while True:
         msg = out.first()
         if msg is None:
@@ -40,7 +48,7 @@ def build_packet(vm, sender: int, out: OutQueue, counters: TrafficCounters,
             out.pop_first()
             counters.dropped[msg.kind] += 1
             continue
-        if len(parts[0]) + len(data) > budget:
+        if len(head) + len(data) > budget:
             out.pop_first()  # it could never fit, even in an empty packet
             counters.dropped[msg.kind] += 1
             continue

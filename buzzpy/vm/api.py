@@ -151,21 +151,24 @@ class VM:
 
     def call_closure(self, closure: Closure | NativeClosure, args: list, swarm_id: int | None = None) -> Any:
         """Call a closure with Buzz values; natives use this to call back into Buzz."""
-        if swarm_id is not None:
-            self.swarmstack.append(swarm_id)
+        if swarm_id is None:
+            return self._invoke(closure, args)
+        self.swarmstack.append(swarm_id)
         try:
-            if type(closure) is NativeClosure:
-                return closure.fn(self, closure.actrec + list(args))
-            if type(closure) is not Closure:
-                from buzzpy.vm.values import type_name
-                raise BuzzRuntimeError("type mismatch", f"expected closure, got {type_name(closure)}")
-            target = self.decoded.index_of.get(closure.addr)
-            if target is None:
-                raise BuzzRuntimeError("pc out of range")
-            return self._execute(target, closure.actrec + list(args))
+            return self._invoke(closure, args)
         finally:
-            if swarm_id is not None:
-                self.swarmstack.pop()
+            self.swarmstack.pop()
+
+    def _invoke(self, closure: Closure | NativeClosure, args: list) -> Any:
+        if type(closure) is NativeClosure:
+            return closure.fn(self, closure.actrec + list(args))
+        if type(closure) is not Closure:
+            from buzzpy.vm.values import type_name
+            raise BuzzRuntimeError("type mismatch", f"expected closure, got {type_name(closure)}")
+        target = self.decoded.index_of.get(closure.addr)
+        if target is None:
+            raise BuzzRuntimeError("pc out of range")
+        return self._execute(target, closure.actrec + list(args))
 
     def has_function(self, name: str) -> bool:
         return isinstance(self.globals.get(name), (Closure, NativeClosure))

@@ -19,8 +19,13 @@ from buzzpy.bytecode.program import Program
 from buzzpy.vm import ops
 from buzzpy.vm.values import Closure, NativeClosure, Table, type_name
 
-# Internal opcode: ``pushs`` of a string id that is not in the bytecode's own table.
+# Internal opcodes. ``pushs`` of a string id that is not in the bytecode's own table:
 PUSHS_RUNTIME = 100
+# ``pushs NAME`` fused with the ``gload`` or ``tget`` after it (the commonest pairs by far:
+# every global read and every ``t.field``). The second instruction stays in place, so a
+# jump to it still works, and the fused one steps over it.
+GLOAD_NAMED = 101
+TGET_NAMED = 102
 
 (NOP, DONE, PUSHNIL, DUP, POP, RET0, RET1, ADD, SUB, MUL, DIV, MOD, POW, UNM, LAND, LOR, LNOT,
  BAND, BOR, BNOT, LSHIFT, RSHIFT, EQ, NEQ, GT, GTE, LT, LTE, GLOAD, GSTORE, PUSHT, TPUT, TGET,
@@ -57,7 +62,21 @@ class Decoded:
                 else:
                     op = PUSHS_RUNTIME
             code.append((int(op), arg))
-        self.code = code
+        self.code = fuse_pairs(code)
+
+
+def fuse_pairs(code: list[tuple[int, object]]) -> list[tuple[int, object]]:
+    """Replace ``pushs NAME`` by a fused instruction where a ``gload`` or ``tget`` follows."""
+    fused = list(code)
+    for i in range(len(code) - 1):
+        op, arg = code[i]
+        if op == PUSHS:
+            following = code[i + 1][0]
+            if following == GLOAD:
+                fused[i] = (GLOAD_NAMED, arg)
+            elif following == TGET:
+                fused[i] = (TGET_NAMED, arg)
+    return fused
 
 
 def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
@@ -73,25 +92,83 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
     gsyms = vm.globals
     stack: list = []
     executed = 0
+    fused = 0  # fused instructions count twice
     try:
-        for executed in range(budget):  # the loop counter is the instruction count, for free
+        # The loop counter is the instruction count, for free. The branches are ordered by
+        # how often the mission script executes each instruction.
+        for executed in range(budget):
             op, arg = code[pc]
             pc += 1
-            if op == LLOAD:
+            if op == GLOAD_NAMED:
+                stack.append(gsyms.get(arg))
+                pc += 1
+                fused += 1
+            elif op == JUMPZ:
+                v = stack.pop()
+                if v is None or (v == 0 and type(v) is int):
+                    pc = arg
+            elif EQ <= op <= LTE:
+                b = stack.pop()
+                a = stack[-1]
+                ta = type(a)
+                if (ta is int or ta is float or ta is str) and type(b) is ta:
+                    # written with < and > only, so that NaN compares as the reference's does
+                    if op == EQ:
+                        stack[-1] = 0 if a < b or a > b else 1
+                    elif op == LT:
+                        stack[-1] = 1 if a < b else 0
+                    elif op == GT:
+                        stack[-1] = 1 if a > b else 0
+                    elif op == NEQ:
+                        stack[-1] = 1 if a < b or a > b else 0
+                    elif op == LTE:
+                        stack[-1] = 0 if a > b else 1
+                    else:
+                        stack[-1] = 0 if a < b else 1
+                else:
+                    stack[-1] = _compare_op(op, a, b)
+            elif op == LLOAD:
                 if arg >= len(lsyms):
                     raise BuzzRuntimeError("wrong number of local variables", MISSING_ARGS)
                 stack.append(lsyms[arg])
+            elif op == TGET_NAMED:
+                t = stack[-1]
+                pc += 1  # past the tget, which an error then points at
+                if type(t) is not Table:
+                    raise BuzzRuntimeError("type mismatch", f"expected table, got {type_name(t)}")
+                stack[-1] = t.d.get(arg)
+                fused += 1
             elif op == PUSHS:
                 stack.append(arg)
-            elif op == GLOAD:
-                name = stack[-1]
-                if type(name) is not str:
-                    raise BuzzRuntimeError("type mismatch", f"expected string, got {type_name(name)}")
-                stack[-1] = gsyms.get(name)
             elif op == PUSHI:
                 stack.append(arg)
-            elif op == PUSHNIL:
-                stack.append(None)
+            elif op == RET1 or op == RET0:
+                result = stack[-1] if op == RET1 else None
+                if op == RET1 and not stack:
+                    raise BuzzRuntimeError("stack error", "empty stack")
+                if len(frames) == base:
+                    vm.instructions += executed + fused + 1
+                    return result
+                pc, stack, lsyms, swarm_frame = frames.pop()
+                if swarm_frame:
+                    vm.swarmstack.pop()
+                stack.append(result)
+            elif op == LSTORE:
+                v = stack.pop()
+                if arg < len(lsyms):
+                    lsyms[arg] = v
+                else:
+                    lsyms.append(v)
+            elif op == ADD:
+                b = stack.pop()
+                a = stack[-1]
+                if type(a) is int and type(b) is int:
+                    r = a + b
+                    stack[-1] = r if INT_MIN <= r <= INT_MAX else ((r + 0x80000000) & 0xFFFFFFFF) - 0x80000000
+                else:
+                    stack[-1] = ops.arith("add", a, b)
+            elif op == JUMP:
+                pc = arg
             elif op == CALLC or op == CALLS:
                 argc = stack.pop()
                 n = len(stack)
@@ -113,37 +190,13 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                     stack.append(closure.fn(vm, closure.actrec + args))
                 else:
                     raise BuzzRuntimeError("type mismatch", f"expected closure, got {type_name(closure)}")
-            elif op == JUMPZ:
-                v = stack.pop()
-                if v is None or (v == 0 and type(v) is int):
-                    pc = arg
-            elif op == JUMP:
-                pc = arg
-            elif op == RET1 or op == RET0:
-                result = stack[-1] if op == RET1 else None
-                if op == RET1 and not stack:
-                    raise BuzzRuntimeError("stack error", "empty stack")
-                if len(frames) == base:
-                    vm.instructions += executed + 1
-                    return result
-                pc, stack, lsyms, swarm_frame = frames.pop()
-                if swarm_frame:
-                    vm.swarmstack.pop()
-                stack.append(result)
-            elif op == LSTORE:
-                v = stack.pop()
-                if arg < len(lsyms):
-                    lsyms[arg] = v
-                else:
-                    lsyms.append(v)
-            elif op == ADD:
-                b = stack.pop()
+            elif op == LNOT:
                 a = stack[-1]
-                if type(a) is int and type(b) is int:
-                    r = a + b
-                    stack[-1] = r if INT_MIN <= r <= INT_MAX else ((r + 0x80000000) & 0xFFFFFFFF) - 0x80000000
-                else:
-                    stack[-1] = ops.arith("add", a, b)
+                stack[-1] = 1 if (a is None or (a == 0 and type(a) is int)) else 0
+            elif op == PUSHNIL:
+                stack.append(None)
+            elif op == POP:
+                stack.pop()
             elif op == SUB:
                 b = stack.pop()
                 a = stack[-1]
@@ -152,15 +205,16 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                     stack[-1] = r if INT_MIN <= r <= INT_MAX else ((r + 0x80000000) & 0xFFFFFFFF) - 0x80000000
                 else:
                     stack[-1] = ops.arith("sub", a, b)
-            elif op == TGET:
-                key = stack.pop()
-                t = stack[-1]
-                if type(t) is not Table:
-                    raise BuzzRuntimeError("type mismatch", f"expected table, got {type_name(t)}")
-                tk = type(key)
-                if not (tk is str or tk is int or tk is float):
-                    ops.check_key(key)
-                stack[-1] = t.d.get(key)
+            elif op == GSTORE:
+                v = stack.pop()
+                name = stack.pop()
+                if type(name) is not str:
+                    raise BuzzRuntimeError("type mismatch", f"expected string, got {type_name(name)}")
+                gsyms[name] = v
+            elif op == DUP:
+                stack.append(stack[-1])
+            elif op == PUSHF:
+                stack.append(arg)
             elif op == TPUT:
                 v = stack.pop()
                 key = stack.pop()
@@ -180,49 +234,20 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                     if key in d:
                         del d[key]  # a re-assigned key moves to the end of its bucket
                     d[key] = v
-            elif op == GSTORE:
-                v = stack.pop()
-                name = stack.pop()
+            elif op == TGET:
+                key = stack.pop()
+                t = stack[-1]
+                if type(t) is not Table:
+                    raise BuzzRuntimeError("type mismatch", f"expected table, got {type_name(t)}")
+                tk = type(key)
+                if not (tk is str or tk is int or tk is float):
+                    ops.check_key(key)
+                stack[-1] = t.d.get(key)
+            elif op == GLOAD:
+                name = stack[-1]
                 if type(name) is not str:
                     raise BuzzRuntimeError("type mismatch", f"expected string, got {type_name(name)}")
-                gsyms[name] = v
-            elif op == POP:
-                stack.pop()
-            elif op == DUP:
-                stack.append(stack[-1])
-            elif op == PUSHF:
-                stack.append(arg)
-            elif op == PUSHT:
-                stack.append(Table())
-            elif op == JUMPNZ:
-                v = stack.pop()
-                if not (v is None or (v == 0 and type(v) is int)):
-                    pc = arg
-            elif EQ <= op <= LTE:
-                b = stack.pop()
-                a = stack[-1]
-                if type(a) is int and type(b) is int:
-                    if op == EQ:
-                        stack[-1] = 1 if a == b else 0
-                    elif op == NEQ:
-                        stack[-1] = 1 if a != b else 0
-                    elif op == LT:
-                        stack[-1] = 1 if a < b else 0
-                    elif op == GT:
-                        stack[-1] = 1 if a > b else 0
-                    elif op == LTE:
-                        stack[-1] = 1 if a <= b else 0
-                    else:
-                        stack[-1] = 1 if a >= b else 0
-                else:
-                    stack[-1] = _compare_op(op, a, b)
-            elif op == PUSHL:
-                stack.append(Closure(arg, lsyms[:]))  # capture by value
-            elif op == LREMOVE:
-                if arg > len(lsyms):
-                    raise BuzzRuntimeError("wrong number of local variables", "not enough local symbols in stack")
-                if arg:
-                    del lsyms[-arg:]
+                stack[-1] = gsyms.get(name)
             elif MUL <= op <= POW:
                 b = stack.pop()
                 a = stack[-1]
@@ -231,21 +256,31 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                     stack[-1] = r if INT_MIN <= r <= INT_MAX else ((r + 0x80000000) & 0xFFFFFFFF) - 0x80000000
                 else:
                     stack[-1] = ops.arith(ARITH_NAMES[op], a, b)
-            elif op == PUSHCN:
-                stack.append(Closure(arg, [None]))
-            elif op == PUSHCC:
-                stack.append(vm.native_closure(arg))
-            elif op == UNM:
-                stack[-1] = ops.unm(stack[-1])
+            elif op == PUSHT:
+                stack.append(Table())
             elif op == LAND or op == LOR:
                 b = stack.pop()
                 a = stack[-1]
                 ta = not (a is None or (a == 0 and type(a) is int))
                 tb = not (b is None or (b == 0 and type(b) is int))
                 stack[-1] = 1 if (ta and tb if op == LAND else ta or tb) else 0
-            elif op == LNOT:
-                a = stack[-1]
-                stack[-1] = 1 if (a is None or (a == 0 and type(a) is int)) else 0
+            elif op == LREMOVE:
+                if arg > len(lsyms):
+                    raise BuzzRuntimeError("wrong number of local variables", "not enough local symbols in stack")
+                if arg:
+                    del lsyms[-arg:]
+            elif op == JUMPNZ:
+                v = stack.pop()
+                if not (v is None or (v == 0 and type(v) is int)):
+                    pc = arg
+            elif op == PUSHL:
+                stack.append(Closure(arg, lsyms[:]))  # capture by value
+            elif op == PUSHCN:
+                stack.append(Closure(arg, [None]))
+            elif op == PUSHCC:
+                stack.append(vm.native_closure(arg))
+            elif op == UNM:
+                stack[-1] = ops.unm(stack[-1])
             elif BAND <= op <= RSHIFT and op != BNOT:
                 b = stack.pop()
                 stack[-1] = ops.bitwise(BIT_NAMES[op], stack[-1], b)
@@ -253,11 +288,11 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                 stack[-1] = ~ops.expect_int(stack[-1])
             elif op == DONE:
                 vm.done = True
-                vm.instructions += executed + 1
+                vm.instructions += executed + fused + 1
                 return None
             elif op == NOP:
                 if vm.in_prelude:
-                    vm.instructions += executed + 1
+                    vm.instructions += executed + fused + 1
                     return None
             elif op == PUSHS_RUNTIME:
                 stack.append(vm.strings.string_of(arg))
@@ -269,14 +304,14 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
     except IndexError:
         error = (BuzzRuntimeError("pc out of range") if pc >= len(code)
                  else BuzzRuntimeError("stack error", "empty stack"))
-        _fail(vm, error, pc, base, executed)
+        _fail(vm, error, pc, base, executed + fused)
         raise error from None
     except RecursionError:
         error = BuzzRuntimeError("stack error", "call depth exceeded")
-        _fail(vm, error, pc, base, executed)
+        _fail(vm, error, pc, base, executed + fused)
         raise error from None
     except BuzzRuntimeError as error:
-        _fail(vm, error, pc, base, executed)
+        _fail(vm, error, pc, base, executed + fused)
         raise
 
 
