@@ -17,11 +17,12 @@ from __future__ import annotations
 
 import math
 import random
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from buzzpy.behaviours.explorer import Explorer, Params as ExplorerParams
+from buzzpy.behaviours.give_way import GiveWayParams, give_way
 from buzzpy.behaviours.seeking import RadiationSeeker, toward
 from buzzpy.behaviours.sgba import FORWARD, SGBA, Params as SGBAParams, fuse, wrap
 from buzzpy.behaviours.trail import TrailFollower
@@ -40,6 +41,7 @@ class MissionParams:
     home_sight_m: float = 3.0             # ... and so is one this close with no mapped wall between (maze walls)
     map_exchange_every: int = 10          # steps between map merges of guides in range
     map_bandwidth_cells: int | None = None  # cells per exchange, None = unlimited (as in the paper)
+    give_way: GiveWayParams = field(default_factory=GiveWayParams)  # robots holding still make way
 
 
 @dataclass
@@ -115,8 +117,16 @@ class MissionHost:
                 return None
             return entry.d["distance"] / 100.0, entry.d["azimuth"]
 
+        def make_way(vm) -> None:
+            """Stay put, but edge away from a neighbour that comes too close (give way)."""
+            nb = vm.globals.get("neighbors")
+            poses = nb.d.get("poses") if isinstance(nb, Table) else None
+            around = [(e.d["distance"] / 100.0, e.d["azimuth"]) for e in poses.d.values()
+                      if isinstance(e, Table)] if isinstance(poses, Table) else []
+            drive(*give_way(around, near(), self.params.give_way))
+
         def hold(vm, args):
-            drive(0.0, 0.0)
+            make_way(vm)
             return None
 
         def seek_target(vm, args):
@@ -176,7 +186,10 @@ class MissionHost:
                 return None
             other, stop, distance, azimuth = target
             trail.observe(other, distance, azimuth)
-            drive(*trail.step(distance, ranges(), stop, azimuth))
+            if distance <= stop:
+                make_way(vm)    # close enough: wait, out of the parent's way
+            else:
+                drive(*trail.step(distance, ranges(), stop, azimuth))
             return distance * 100.0
 
         natives = {"hold": hold, "seek_target": seek_target, "seek_neighbor": seek_neighbor, "follow": follow}

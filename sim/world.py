@@ -72,10 +72,12 @@ def random_positions(arena: Arena, n: int, rng: np.random.Generator, clearance_m
 
 
 def start_positions(arena: Arena, n: int, spacing_m: float = 0.7) -> list[tuple[float, float]]:
-    """Free spots on a square spiral around home, ``spacing_m`` apart."""
+    """Free spots on a square spiral around home, ``spacing_m`` apart, those in plain view
+    of home first: in a maze a spot just behind the wall beside home is near as the crow
+    flies but a long way round, and a worker parked there loses the chain it must follow."""
     hx, hy = arena.home
     spots, ring = [], 0
-    while len(spots) < n and ring < 200:
+    while len(spots) < 4 * n and ring < 200:
         cells = [(0, 0)] if ring == 0 else (
             [(dx, -ring) for dx in range(-ring, ring + 1)] + [(ring, dy) for dy in range(-ring + 1, ring + 1)] +
             [(dx, ring) for dx in range(ring - 1, -ring - 1, -1)] + [(-ring, dy) for dy in range(ring - 1, -ring, -1)])
@@ -83,12 +85,12 @@ def start_positions(arena: Arena, n: int, spacing_m: float = 0.7) -> list[tuple[
             x, y = hx + dx * spacing_m, hy + dy * spacing_m
             if all(arena.is_free(x + ox, y + oy) for ox in (-RADIUS_M, RADIUS_M) for oy in (-RADIUS_M, RADIUS_M)):
                 spots.append((x, y))
-                if len(spots) == n:
-                    break
         ring += 1
     if len(spots) < n:
         raise ValueError(f"no room for {n} robots around home")
-    return spots
+    in_view = sensors.line_of_sight(arena, np.array(spots), np.array([arena.home] * len(spots)))
+    ordered = [s for s, seen in zip(spots, in_view) if seen] + [s for s, seen in zip(spots, in_view) if not seen]
+    return ordered[:n]
 
 
 class World:

@@ -48,6 +48,8 @@ class Params:
     clearance_cost: float = 2.0      # ... at this extra price per cell nearer than that
     wedged_m: float = 0.05           # an obstacle this close ahead: back off ...
     backoff_steps: int = 8           # ... for this many control steps
+    closed_m: float = 0.3            # stuck on a path: the spot this far ahead is closed for planning ...
+    closed_s: float = 120.0          # ... for this long (a squeeze between trees the robot cannot pass)
 
 
 @dataclass
@@ -70,14 +72,31 @@ class Explorer:
         self._last_go = -math.inf
         self._progress = (math.inf, 0.0)   # best distance to the goal so far, and when
         self._backoff, self._backoff_turn = 0, 0.0   # control steps left reversing off a wall, and the turn
+        self.closed: list[tuple[int, int, float]] = []   # (cell x, cell y, until): squeezes found impassable
 
     # ---------------------------------------------------------------- map
     def observe(self, x: float, y: float, yaw: float, scan: np.ndarray, max_m: float) -> None:
         self.grid.integrate_scan(x, y, yaw, np.asarray(scan, dtype=float), max_m)
 
-    def _blocked(self, unknown_blocks: bool) -> np.ndarray:
+    def _blocked(self, unknown_blocks: bool, at: tuple[float, float] | None = None,
+                 grown: bool = True) -> np.ndarray:
+        """Cells a path may not enter: walls grown by the robot's radius and a margin, or the
+        walls alone when not ``grown`` (and unknown cells if asked). Around ``at``, the robot's
+        own position, only the walls themselves count: a robot squeezed between trees stands
+        inside their margins and must still get out. Closed squeezes block too."""
         g = self.grid
-        blocked = inflate(g.occupied(), max(1, int(math.ceil(self.params.inflate_m / g.cell_m))))
+        cells = max(1, int(math.ceil(self.params.inflate_m / g.cell_m)))
+        occupied = g.occupied()
+        blocked = inflate(occupied, cells) if grown else occupied.copy()
+        if at is not None:
+            ax, ay = g.cell(*at)
+            r = cells + 1
+            window = (slice(max(ay - r, 0), ay + r + 1), slice(max(ax - r, 0), ax + r + 1))
+            blocked[window] &= occupied[window]
+        for cx, cy, _ in self.closed:
+            blocked[max(cy - 1, 0):cy + 2, max(cx - 1, 0):cx + 2] = True
+        if at is not None:
+            blocked[ay, ax] = occupied[ay, ax]   # never close the robot in
         if unknown_blocks:
             blocked |= ~g.known()
         return blocked
@@ -90,12 +109,18 @@ class Explorer:
 
     # ---------------------------------------------------------------- exploring
     def choose_frontier(self, x: float, y: float, others: list[tuple[float, float]]) -> tuple[float, float] | None:
+        """The best frontier reachable with walls grown by the margin; failing that, one
+        reachable between the walls themselves (a guide in a pocket between trees)."""
+        return self._choose_frontier_on(x, y, others, True) or self._choose_frontier_on(x, y, others, False)
+
+    def _choose_frontier_on(self, x: float, y: float, others: list[tuple[float, float]],
+                            grown: bool) -> tuple[float, float] | None:
         p, g = self.params, self.grid
         start = g.cell(x, y)
         clusters = g.frontiers(self.params.min_frontier_cells)
         if not clusters:
             return None
-        blocked = self._blocked(unknown_blocks=True)
+        blocked = self._blocked(unknown_blocks=True, at=(x, y), grown=grown)
         near_walls = self._near_walls()
         field_ = cost_field(blocked, start, extra_cost=np.where(near_walls, p.clearance_cost, 0.0))
         self._last_field, self._last_blocked = field_, blocked | near_walls
@@ -142,6 +167,7 @@ class Explorer:
                 self._progress = (d, t)
             elif t - self._progress[1] > p.stall_s:
                 self.banned.append(self.goal)      # we are not getting there: try elsewhere
+                self._close_ahead(x, y, yaw, t)
                 self.goal, self.path = None, []
         need_plan = (not self.path or self.goal is None or t - self.planned_at > p.replan_s
                      or math.hypot(x - self.goal[0], y - self.goal[1]) < p.goal_tol_m)
@@ -174,6 +200,8 @@ class Explorer:
         map (other robots crowding a spot can keep a robot from it; a wall means a detour).
         Within ``sight_m`` of ``dest`` with no wall in between also counts as arrived."""
         p = self.params
+        if self.closed and self.closed[0][2] <= t:
+            self.closed = [c for c in self.closed if c[2] > t]
         d = math.hypot(x - dest[0], y - dest[1])
         if self.destination == dest and self.path_end is not None:
             d_end = math.hypot(x - self.path_end[0], y - self.path_end[1])   # the reachable end of the way
@@ -194,7 +222,8 @@ class Explorer:
             if near_enough and self.sees(x, y, dest):
                 self.path = []
                 return 0.0, 0.0, True       # as close as it gets (the spot itself may be out of reach)
-            self.path = []                  # far away: stuck on this plan, so plan afresh
+            self._close_ahead(x, y, yaw, t)   # far away: stuck on this plan, so plan around the spot
+            self.path = []
             self._go_progress = (math.inf, t)
         if self.destination != dest or not self.path or t - self.planned_at > p.replan_s:
             self.destination = dest
@@ -204,6 +233,15 @@ class Explorer:
                 return 0.0, p.turn_radps / 2, False
         v, w = self._follow(x, y, yaw, near, speed_mps or p.speed_mps)
         return v, w, False
+
+    def _close_ahead(self, x: float, y: float, yaw: float, t: float) -> None:
+        """Close the spot the robot is stuck at for a while: toward the next waypoint (or
+        straight ahead), ``closed_m`` away. Expired closures are dropped."""
+        p = self.params
+        if self.path:
+            yaw = math.atan2(self.path[0][1] - y, self.path[0][0] - x)
+        cx, cy = self.grid.cell(x + p.closed_m * math.cos(yaw), y + p.closed_m * math.sin(yaw))
+        self.closed = [c for c in self.closed if c[2] > t] + [(cx, cy, t + p.closed_s)]
 
     def sees(self, x: float, y: float, dest: tuple[float, float]) -> bool:
         """No mapped wall on the straight line from (x, y) to ``dest``."""
@@ -240,12 +278,15 @@ class Explorer:
     def _plan(self, x: float, y: float, goal: tuple[float, float]) -> list[tuple[float, float]]:
         """A path through mapped free space, which the robot has seen to be open (in a maze a
         short cut through unknown cells is usually a dead end); failing that, one that may
-        cross unknown cells at a price."""
-        return self._plan_on(x, y, goal, known_only=True) or self._plan_on(x, y, goal, known_only=False)
+        cross unknown cells at a price; failing both, one between the walls themselves, which
+        only a pocket between trees needs (the clearance cost still keeps it off them)."""
+        return (self._plan_on(x, y, goal, known_only=True) or self._plan_on(x, y, goal, known_only=False)
+                or self._plan_on(x, y, goal, known_only=False, grown=False))
 
-    def _plan_on(self, x: float, y: float, goal: tuple[float, float], known_only: bool) -> list[tuple[float, float]]:
+    def _plan_on(self, x: float, y: float, goal: tuple[float, float], known_only: bool,
+                 grown: bool = True) -> list[tuple[float, float]]:
         g = self.grid
-        blocked = self._blocked(unknown_blocks=known_only)
+        blocked = self._blocked(unknown_blocks=known_only, at=(x, y), grown=grown)
         near_walls = self._near_walls()
         extra = np.where(g.known(), 0.0, self.params.unknown_cost) + np.where(near_walls, self.params.clearance_cost, 0.0)
         end = nearest_open(blocked, g.cell(*goal), int(math.ceil(self.params.stall_arrive_m / g.cell_m)))
