@@ -4,9 +4,10 @@ out of a crowd of parked workers finds a gap instead of a wall of robots.
 
 Only what a robot senses is used: range and bearing to its neighbours and its own
 proximity ring. The push is away from every neighbour closer than ``radius_m``, stronger
-the closer it is, turned by ``side_rad`` to the right: straight away from a robot that
-comes at it, a waiting robot would only be pushed ahead of it, while sliding to one side
-(the same side for everyone, as traffic keeps right) clears the way. The robot drives
+the closer it is, turned by ``side_rad`` toward the robot's left as it faces the other:
+straight away from a robot that comes at it, a waiting robot would only be pushed ahead
+of it, while sliding to one side (the same side for everyone, as traffic keeps to one
+side of the road) clears the way. The robot drives
 forward or backward, whichever is nearer the push, turning to line up with it, and does
 not drive into an obstacle its proximity ring sees.
 """
@@ -21,7 +22,7 @@ class GiveWayParams:
     radius_m: float = 0.4        # a neighbour nearer than this (centre to centre) is too close
     speed_mps: float = 0.2
     turn_gain: float = 2.0       # rad/s per unit of sideways push
-    side_rad: float = 1.0        # the push turned this far clockwise from straight away
+    side_rad: float = 1.0        # the push turned this far toward the robot's left as it faces the other
     blocked_m: float = 0.05      # a proximity reading this short in the way stops the motion
 
 

@@ -1,0 +1,81 @@
+"""Robots holding still make way; a guide between trees still finds a way out; a squeeze
+it is stuck at is planned around; robots start in view of home."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from buzzpy.behaviours.explorer import Explorer
+from buzzpy.behaviours.give_way import GiveWayParams, give_way
+from buzzpy.sim.arena import Arena
+from buzzpy.sim.world import start_positions
+
+CLEAR = [9.0] * 8
+
+
+def test_nobody_close_means_standing_still():
+    assert give_way([(1.0, 0.0), (0.5, 2.0)], CLEAR) == (0.0, 0.0)
+
+
+def test_a_robot_coming_from_ahead_pushes_a_waiting_one_back_and_to_one_side():
+    v, w = give_way([(0.2, 0.0)], CLEAR)
+    assert v < 0.0            # backs away from the robot in front ...
+    assert w != 0.0           # ... turning, so that it slides out of the line between them
+
+
+def test_the_side_is_the_same_for_both_robots_of_a_meeting():
+    # each slides to its own left as it faces the other, as traffic keeps to one side, so they pass
+    params = GiveWayParams(side_rad=1.0)
+    v, w = give_way([(0.2, -math.pi / 2)], CLEAR, params)  # a robot on my right: facing it, my left is ahead
+    assert v > 0.0 and w > 0.0                              # forward, turning left
+    v, w = give_way([(0.2, math.pi / 2)], CLEAR, params)   # on my left: facing it, my left is behind me
+    assert v < 0.0
+
+
+def test_an_obstacle_in_the_way_stops_the_motion_but_not_the_turn():
+    near = [9.0] * 8
+    near[4] = 0.02            # something right behind
+    v, w = give_way([(0.2, 0.0)], near)
+    assert v == 0.0 and w != 0.0
+
+
+def _pocket_explorer() -> Explorer:
+    """A 6 m map, all known free, with a ring of single-cell 'trees' round (3, 3) whose
+    gaps are one cell wide: closed once walls are grown, open between the walls."""
+    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
+    g = ex.grid
+    g.logodds[:, :] = -5
+    c = int(3.0 / g.cell_m)
+    for k in range(-4, 5, 2):
+        for (x, y) in ((c + k, c - 4), (c + k, c + 4), (c - 4, c + k), (c + 4, c + k)):
+            g.logodds[y, x] = 50
+    return ex
+
+
+def test_a_guide_in_a_pocket_between_trees_plans_between_the_walls_themselves():
+    ex = _pocket_explorer()
+    assert ex._plan_on(3.0, 3.0, (0.5, 0.5), known_only=False) == []    # sealed by the grown walls
+    path = ex._plan(3.0, 3.0, (0.5, 0.5))
+    assert path and path[-1] == (0.5, 0.5)
+
+
+def test_a_squeeze_the_guide_is_stuck_at_is_closed_for_a_while():
+    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
+    ex.grid.logodds[:, :] = -5
+    ex.path = [(3.0, 1.0)]
+    ex._close_ahead(1.0, 1.0, 0.0, t=10.0)
+    cx, cy, until = ex.closed[0]
+    assert (cx, cy) == ex.grid.cell(1.0 + ex.params.closed_m, 1.0) and until == 10.0 + ex.params.closed_s
+    blocked = ex._blocked(unknown_blocks=False, at=(1.0, 1.0))
+    assert blocked[cy, cx] and not blocked[ex.grid.cell(1.0, 1.0)[::-1]]   # never the robot's own cell
+    ex.go_to_step(1.0, 1.0, 0.0, until + 1.0, (5.0, 5.0), CLEAR)
+    assert ex.closed == []                                                     # expired
+
+
+def test_robots_start_in_plain_view_of_home_before_spots_behind_a_wall():
+    grid = np.zeros((60, 60), dtype=bool)
+    grid[10:50, 31] = True             # a wall just east of home at (3.0, 3.0)
+    arena = Arena(grid=grid, cell_m=0.1, home=(3.0, 3.0), targets=[(5.5, 5.5)])
+    spots = start_positions(arena, 9)
+    assert all(x < 3.1 for x, _ in spots)            # nobody parked behind the wall
