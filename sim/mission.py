@@ -37,8 +37,10 @@ DEVICES = ("pose", "proximity", "ultrasound", "radiation", "beacon", "lidar")
 class MissionParams:
     workers_needed: int = 10
     zone_m: float = 5.0
-    home_radius_m: float = 2.0            # a guide this close to home is home ...
-    home_sight_m: float = 3.0             # ... and so is one this close with no mapped wall between (maze walls)
+    # Home is where the workers wait: never behind a mapped wall (in a maze the wall beside
+    # home would leave a guide on the far side of it from its chain).
+    home_radius_m: float = 2.0            # guides waiting at home edge on toward it until this close
+    home_sight_m: float = 3.0             # homing ends this close to home, in plain view
     map_exchange_every: int = 10          # steps between map merges of guides in range
     map_bandwidth_cells: int | None = None  # cells per exchange, None = unlimited (as in the paper)
     give_way: GiveWayParams = field(default_factory=GiveWayParams)  # robots holding still make way
@@ -259,7 +261,8 @@ class MissionHost:
         def go_home(vm, args):
             x, y, yaw = pose()
             v, w, arrived = ex.go_to_step(x, y, yaw, world.time_s, world.arena.home, near(),
-                                          tolerance_m=self.params.home_radius_m, sight_m=self.params.home_sight_m)
+                                          tolerance_m=self.params.home_radius_m, sight_m=self.params.home_sight_m,
+                                          tolerance_needs_sight=True)
             drive(v, w)
             return 1 if arrived else 0
 
@@ -268,7 +271,8 @@ class MissionHost:
             counted as home from a distance does not block the street for the next one."""
             x, y, yaw = pose()
             v, w, arrived = ex.go_to_step(x, y, yaw, world.time_s, world.arena.home, near(),
-                                          tolerance_m=self.params.home_radius_m, stall_arrive_m=0.0)
+                                          tolerance_m=self.params.home_radius_m, stall_arrive_m=0.0,
+                                          tolerance_needs_sight=True)
             drive(0.0, 0.0) if arrived else drive(v, w)
             return None
 

@@ -193,9 +193,11 @@ class Explorer:
     # ---------------------------------------------------------------- going places
     def go_to_step(self, x: float, y: float, yaw: float, t: float, dest: tuple[float, float], near: list[float],
                    speed_mps: float | None = None, tolerance_m: float | None = None,
-                   stall_arrive_m: float | None = None, sight_m: float = 0.0) -> tuple[float, float, bool]:
+                   stall_arrive_m: float | None = None, sight_m: float = 0.0,
+                   tolerance_needs_sight: bool = False) -> tuple[float, float, bool]:
         """(forward, turn, arrived) along a path to ``dest`` on the known map; arrived within
-        ``tolerance_m`` (default: the goal tolerance), or when no progress is made within
+        ``tolerance_m`` (default: the goal tolerance; with ``tolerance_needs_sight``, only with
+        no mapped wall in between), or when no progress is made within
         ``stall_arrive_m`` (default ``Params.stall_arrive_m``) with no wall in between on the
         map (other robots crowding a spot can keep a robot from it; a wall means a detour).
         Within ``sight_m`` of ``dest`` with no wall in between also counts as arrived."""
@@ -207,7 +209,10 @@ class Explorer:
             d_end = math.hypot(x - self.path_end[0], y - self.path_end[1])   # the reachable end of the way
         else:
             d_end = d
-        if min(d, d_end) < (tolerance_m or p.goal_tol_m) or (d < sight_m and self.sees(x, y, dest)):
+        close = min(d, d_end) < (tolerance_m or p.goal_tol_m)
+        if close and tolerance_needs_sight:
+            close = self.sees(x, y, dest)
+        if close or (d < sight_m and self.sees(x, y, dest)):
             self.path = []
             return 0.0, 0.0, True
         resumed = t - self._last_go > 1.0

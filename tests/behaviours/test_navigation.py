@@ -171,3 +171,17 @@ def test_go_to_plans_round_the_wall_and_arrives_within_sight():
     assert not arrived                                    # 1.5 m away but behind the wall
     _, _, arrived = ex.go_to_step(4.5, 2.5, 0.0, 1.0, (4.0, 1.0), [9.0] * 8, sight_m=3.0)
     assert arrived
+
+
+def test_home_is_never_behind_a_mapped_wall():
+    # within the tolerance but behind the wall: the guide's chain waits on the other side
+    ex = _corridor_explorer()
+    _, _, arrived = ex.go_to_step(2.5, 1.0, 0.0, 0.0, (3.5, 1.0), [9.0] * 8, tolerance_m=2.0)
+    assert arrived
+    ex = _corridor_explorer()
+    _, _, arrived = ex.go_to_step(2.5, 1.0, 0.0, 0.0, (3.5, 1.0), [9.0] * 8, tolerance_m=2.0,
+                                  tolerance_needs_sight=True)
+    assert not arrived
+    _, _, arrived = ex.go_to_step(3.6, 1.5, 0.0, 1.0, (3.5, 1.0), [9.0] * 8, tolerance_m=2.0,
+                                  tolerance_needs_sight=True)
+    assert arrived
