@@ -93,20 +93,12 @@ def install(vm, kind: RobotKind, act: Actuators, params: dict, log) -> None:
 
     for name, fn in (("set_wheels", set_wheels), ("gotoc", gotoc), ("goto", gotoc), ("gotop", gotop),
                      ("set_leds", set_leds), ("stop", stop)):
-        vm.register(name, _returns_nil(fn), raw=True)
+        vm.register(name, fn, raw=True)   # each returns None: nil to Buzz
     vm.strings.register("debug")
-    vm.globals["debug"] = vm.table_of_natives([("print", _returns_nil(debug_print))])
+    vm.globals["debug"] = vm.table_of_natives([("print", debug_print)])
     vm.set_global("robot_type", kind.name)
     for name, value in params.items():
         vm.set_global(name, value)
-
-
-def _returns_nil(fn):
-    def native(vm, args):
-        fn(vm, args)
-        return None
-    native.__name__ = fn.__name__
-    return native
 
 
 def ranger_rows(distances: np.ndarray, window_m: float, proximity: bool) -> list[tuple[list, list | None]]:
