@@ -1,11 +1,11 @@
 """The dispatch loop: the only hot code in buzzpy.
 
-The program is decoded once (``decode_program``) into a list of ``(op, arg)``
-pairs indexed by instruction number, with jump targets already turned into
-instruction numbers. ``execute`` runs from an instruction until the frame it
-started in returns (or ``done``), keeping pc, the operand stack and the locals
-in Python locals. int/int arithmetic and comparisons are inlined; everything
-else goes to ``ops``. An error records the failing instruction and unwinds the
+The program is decoded once (``Decoded``) into a list of ``(op, arg)`` pairs
+indexed by instruction number, with jump targets already turned into instruction
+numbers and the commonest pairs fused (``fuse_pairs``). ``execute`` runs from an
+instruction until the frame it started in returns (or ``done``), keeping pc, the
+operand stack and the locals in Python locals. int arithmetic and same-type
+number and string comparisons are inlined; everything else goes to ``ops``. An error records the failing instruction and unwinds the
 frames this call pushed, so the VM stays usable.
 """
 from __future__ import annotations
