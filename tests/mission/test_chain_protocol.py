@@ -113,3 +113,35 @@ def test_a_follower_stuck_for_good_does_not_freeze_the_chain():
     wait_timeout = h.robots[0].vm.globals["WAIT_TIMEOUT"]
     h.run(2 * wait_timeout)
     assert stand_ins.go_to_calls > calls and leader["arrived"] == 1   # it went on without it
+
+
+def test_egalitarian_workers_reaching_the_zone_behind_a_neighbour_go_on_to_the_source():
+    """Robot 0 detects the source and beckons; robot 1 hears it and seeks it; on detecting
+    radiation itself robot 1 seeks the source before beckoning (from the zone's edge it would
+    keep the robots behind it outside the zone)."""
+    detected = {0: 1, 1: 0}
+    seek_calls: list[int] = []
+
+    def setup(robot):
+        vm = robot.vm
+        vm.set_global("robot_type", "worker")
+        vm.set_global("strategy", "egalitarian")
+        vm.set_global("radiation", {"detected": detected[robot.rid], "intensity": 0.5})
+
+        def seek_target():
+            seek_calls.append(robot.rid)
+            return 1 if len([r for r in seek_calls if r == robot.rid]) > 5 else 0
+
+        for name, fn in {"hold": lambda: None, "seek_target": seek_target,
+                         "sgba_explore": lambda: "forward", "seek_neighbor": lambda rid, stop: 150.0}.items():
+            vm.register(name, fn)
+
+    harness = graph_harness(compile_file(str(MISSION)), 2, "full", seed=1, setup=setup)
+    harness.run(20)
+    g = {rid: r.vm.globals for rid, r in harness.robots.items()}
+    assert g[0]["state"] == "beckon" and g[1]["state"] == "neighbour_seek"
+    harness.robots[1].vm.set_global("radiation", {"detected": 1, "intensity": 0.5})
+    harness.run(1)
+    assert g[1]["state"] == "seek"
+    harness.run(10)
+    assert g[1]["state"] == "beckon" and 1 in seek_calls
