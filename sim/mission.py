@@ -112,19 +112,17 @@ class MissionHost:
             act.set_wheels((v - half) * 100.0, (v + half) * 100.0)
 
         def neighbour(vm, rid_) -> tuple[float, float] | None:
-            nb = vm.globals.get("neighbors")
-            poses = nb.d.get("poses") if isinstance(nb, Table) else None
-            entry = poses.d.get(rid_) if isinstance(poses, Table) else None
+            poses = neighbour_poses(vm)
+            entry = poses.d.get(rid_) if poses is not None else None
             if not isinstance(entry, Table):
                 return None
             return entry.d["distance"] / 100.0, entry.d["azimuth"]
 
         def make_way(vm) -> None:
             """Stay put, but edge away from a neighbour that comes too close (give way)."""
-            nb = vm.globals.get("neighbors")
-            poses = nb.d.get("poses") if isinstance(nb, Table) else None
+            poses = neighbour_poses(vm)
             around = [(e.d["distance"] / 100.0, e.d["azimuth"]) for e in poses.d.values()
-                      if isinstance(e, Table)] if isinstance(poses, Table) else []
+                      if isinstance(e, Table)] if poses is not None else []
             drive(*give_way(around, near(), self.params.give_way))
 
         def hold(vm, args):
@@ -205,9 +203,8 @@ class MissionHost:
         sgba, dt = self.sgba[r.rid], world.scenario.dt_s
 
         def yield_distance(vm) -> float | None:
-            nb = vm.globals.get("neighbors")
-            poses = nb.d.get("poses") if isinstance(nb, Table) else None
-            if not isinstance(poses, Table):
+            poses = neighbour_poses(vm)
+            if poses is None:
                 return None
             ahead = [e.d["distance"] / 100.0 for k, e in poses.d.items() if k < r.rid and isinstance(e, Table)]
             return min(ahead) if ahead else None
@@ -407,6 +404,13 @@ class MissionHost:
                 "target_done_s": {k: round(v, 1) for k, v in sorted(self.done_at.items())},
                 "workers_at_targets": counts, "map_cells_exchanged": self.map_cells_sent,
                 "guide_map_known": {rid: round(float(e.grid.known().mean()), 3) for rid, e in self.explorers.items()}}
+
+
+def neighbour_poses(vm) -> Table | None:
+    """The robot's ``neighbors.poses`` table (robot id -> {distance cm, azimuth, elevation})."""
+    nb = vm.globals.get("neighbors")
+    poses = nb.d.get("poses") if isinstance(nb, Table) else None
+    return poses if isinstance(poses, Table) else None
 
 
 def trilaterate(samples: list[tuple[float, float, float]]) -> tuple[float, float] | None:

@@ -5,8 +5,9 @@ indexed by instruction number, with jump targets already turned into instruction
 numbers and the commonest pairs fused (``fuse_pairs``). ``execute`` runs from an
 instruction until the frame it started in returns (or ``done``), keeping pc, the
 operand stack and the locals in Python locals. int arithmetic and same-type
-number and string comparisons are inlined; everything else goes to ``ops``. An error records the failing instruction and unwinds the
-frames this call pushed, so the VM stays usable.
+number and string comparisons are inlined; everything else goes to ``ops``. An
+error records the failing instruction and unwinds the frames this call pushed,
+so the VM stays usable.
 """
 from __future__ import annotations
 
