@@ -135,7 +135,8 @@ US_ANGLES = np.asarray(sensors.ULTRASOUND.angles, dtype=np.float32).tolist()
 
 
 def publish(vm, kind: RobotKind, act: Actuators, readings: dict) -> None:
-    """Refresh the robot's sensor globals from this step's readings."""
+    """Refresh the robot's sensor globals from this step's readings (as ``World.readings``
+    gives them: the ranger tables are built from the ``*_rows`` lists)."""
     g = vm.globals
     if "pose" in readings:
         x, y, yaw = readings["pose"]

@@ -270,7 +270,7 @@ class MissionHost:
             v, w, arrived = ex.go_to_step(x, y, yaw, world.time_s, world.arena.home, near(),
                                           tolerance_m=self.params.home_radius_m, stall_arrive_m=0.0,
                                           tolerance_needs_sight=True)
-            drive(0.0, 0.0) if arrived else drive(v, w)
+            drive(v, w)           # (0, 0) once arrived
             return None
 
         def explored(vm, args):

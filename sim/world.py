@@ -77,7 +77,7 @@ def start_positions(arena: Arena, n: int, spacing_m: float = 0.7) -> list[tuple[
     flies but a long way round, and a worker parked there loses the chain it must follow."""
     hx, hy = arena.home
     spots, ring = [], 0
-    while len(spots) < 4 * n and ring < 200:
+    while len(spots) < 4 * n and ring < 200:   # enough candidates to choose the n in view
         cells = [(0, 0)] if ring == 0 else (
             [(dx, -ring) for dx in range(-ring, ring + 1)] + [(ring, dy) for dy in range(-ring + 1, ring + 1)] +
             [(dx, ring) for dx in range(ring - 1, -ring - 1, -1)] + [(-ring, dy) for dy in range(ring - 1, -ring, -1)])
@@ -147,7 +147,8 @@ class World:
 
     @property
     def readings(self) -> list[dict]:
-        """This step's sensor readings, by robot index."""
+        """This step's sensor readings, by robot index: device name -> reading; the rangers
+        also as ``proximity_rows``/``ultrasound_rows``, float32 lists for the Buzz tables."""
         return self._readings
 
     # ------------------------------------------------------------ set-up

@@ -202,8 +202,7 @@ class Explorer:
         map (other robots crowding a spot can keep a robot from it; a wall means a detour).
         Within ``sight_m`` of ``dest`` with no wall in between also counts as arrived."""
         p = self.params
-        if self.closed and self.closed[0][2] <= t:
-            self.closed = [c for c in self.closed if c[2] > t]
+        self._expire_closed(t)
         d = math.hypot(x - dest[0], y - dest[1])
         if self.destination == dest and self.path_end is not None:
             d_end = math.hypot(x - self.path_end[0], y - self.path_end[1])   # the reachable end of the way
@@ -241,12 +240,18 @@ class Explorer:
 
     def _close_ahead(self, x: float, y: float, yaw: float, t: float) -> None:
         """Close the spot the robot is stuck at for a while: toward the next waypoint (or
-        straight ahead), ``closed_m`` away. Expired closures are dropped."""
+        straight ahead), ``closed_m`` away."""
         p = self.params
         if self.path:
             yaw = math.atan2(self.path[0][1] - y, self.path[0][0] - x)
         cx, cy = self.grid.cell(x + p.closed_m * math.cos(yaw), y + p.closed_m * math.sin(yaw))
-        self.closed = [c for c in self.closed if c[2] > t] + [(cx, cy, t + p.closed_s)]
+        self._expire_closed(t)
+        self.closed.append((cx, cy, t + p.closed_s))
+
+    def _expire_closed(self, t: float) -> None:
+        """Drop the closures whose time is up (they are in the order they expire)."""
+        if self.closed and self.closed[0][2] <= t:
+            self.closed = [c for c in self.closed if c[2] > t]
 
     def sees(self, x: float, y: float, dest: tuple[float, float]) -> bool:
         """No mapped wall on the straight line from (x, y) to ``dest``."""

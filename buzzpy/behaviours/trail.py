@@ -53,7 +53,7 @@ class Odometry:
 class TrailFollower:
     params: TrailParams = field(default_factory=TrailParams)
     odometry: Odometry = field(default_factory=Odometry)
-    crumbs: deque = field(default_factory=deque)
+    crumbs: deque = field(default_factory=deque)   # bounded by params.max_crumbs (oldest dropped)
     parent: int | None = None
     _best: float = math.inf        # nearest the robot has been to the crumb it chases
     _since: int = 0                # steps since it last got nearer
@@ -63,14 +63,12 @@ class TrailFollower:
     def observe(self, parent: int, distance_m: float, bearing: float) -> None:
         """Where the parent is now (range and bearing): a crumb if it has moved on."""
         if parent != self.parent:                 # a new parent: its old trail means nothing
-            self.parent, self.crumbs = parent, deque()
+            self.parent, self.crumbs = parent, deque(maxlen=self.params.max_crumbs)
         o = self.odometry
         heading = o.yaw + bearing
         point = (o.x + distance_m * math.cos(heading), o.y + distance_m * math.sin(heading))
         if not self.crumbs or math.dist(point, self.crumbs[-1]) >= self.params.spacing_m:
             self.crumbs.append(point)
-            while len(self.crumbs) > self.params.max_crumbs:
-                self.crumbs.popleft()
 
     def step(self, distance_m: float, r: Ranges, stop_m: float, bearing: float = math.pi) -> tuple[float, float]:
         """(forward, turn) along the trail; stops ``stop_m`` from the parent (call observe first).
