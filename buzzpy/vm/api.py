@@ -19,6 +19,7 @@ filled in (``err.span``) and leave the VM usable.
 """
 from __future__ import annotations
 
+import os
 import sys
 from typing import Any, Callable, Iterable
 
@@ -26,6 +27,7 @@ from buzzpy.errors import BuzzRuntimeError, Span
 from buzzpy.bytecode.program import Program
 from buzzpy.numeric import f32, i32
 from buzzpy.vm.interp import Decoded, execute
+from buzzpy.vm.translate import MAX_TRANSLATED_DEPTH
 from buzzpy.vm.strings import StringTable
 from buzzpy.vm.values import Closure, NativeClosure, Table, UserData, to_text
 
@@ -47,7 +49,8 @@ class VM:
     def __init__(self, robot_id: int = 1, output: Callable[[str], None] | None = None,
                  max_instructions: int = DEFAULT_BUDGET, allow_io: bool = False,
                  libraries: Iterable[Callable[["VM"], None]] | None = None,
-                 warning: Callable[[str], None] | None = None, rng_seed: int | None = None):
+                 warning: Callable[[str], None] | None = None, rng_seed: int | None = None,
+                 translate: bool | None = None):
         self.robot_id = robot_id
         self.output = output or _print_line
         self.warn = warning or _print_warning
@@ -69,6 +72,10 @@ class VM:
         self.error: BuzzRuntimeError | None = None
         self.instructions = 0  # instructions executed so far (all calls)
         self.extensions: dict[str, Any] = {}  # per-robot state of libraries (swarm, stigmergy, io)
+        # Functions run translated to Python (buzzpy.vm.translate) unless turned off here or by
+        # BUZZPY_INTERPRET=1 in the environment (to compare the two tiers, or to debug one).
+        self.translate = (os.environ.get("BUZZPY_INTERPRET", "") in ("", "0")) if translate is None else translate
+        self.call_depth = 0  # translated calls in progress (deeper ones are interpreted)
 
     # ------------------------------------------------------------ loading
     def load(self, program: Program) -> None:
@@ -78,7 +85,7 @@ class VM:
         self.program = program
         for s in program.strings:
             self.strings.register(s)
-        self.decoded = Decoded(program)
+        self.decoded = Decoded.of(program)
         self.in_prelude = True
         try:
             self._execute(0, self.top_locals)
@@ -168,7 +175,22 @@ class VM:
         target = self.decoded.index_of.get(closure.addr)
         if target is None:
             raise BuzzRuntimeError("pc out of range")
-        return self._execute(target, closure.actrec + list(args))
+        fn = self.translated(target) if self.call_depth < MAX_TRANSLATED_DEPTH else None
+        if fn is None:
+            return self._execute(target, closure.actrec + list(args))
+        self.call_depth += 1
+        try:
+            return fn(self, closure.actrec + list(args))
+        except BuzzRuntimeError as err:
+            self._attach_location(err)
+            self.error = err
+            raise
+        finally:
+            self.call_depth -= 1
+
+    def translated(self, entry: int) -> Callable | None:
+        """The Python translation of the function at instruction ``entry``, None to interpret it."""
+        return self.decoded.translated(entry) if self.translate else None
 
     def has_function(self, name: str) -> bool:
         return isinstance(self.globals.get(name), (Closure, NativeClosure))

@@ -11,13 +11,14 @@ so the VM stays usable.
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 from buzzpy.errors import BuzzRuntimeError
 from buzzpy.bytecode.disasm import decode
 from buzzpy.bytecode.opcodes import Op
 from buzzpy.bytecode.program import Program
 from buzzpy.vm import ops
+from buzzpy.vm.translate import MAX_TRANSLATED_DEPTH, Untranslatable, run_callee, translate
 from buzzpy.vm.values import Closure, NativeClosure, Table, type_name
 
 # Internal opcodes. ``pushs`` of a string id that is not in the bytecode's own table:
@@ -37,14 +38,25 @@ INT_MIN, INT_MAX = -2147483648, 2147483647
 ARITH_NAMES = {ADD: "add", SUB: "sub", MUL: "mul", DIV: "div", MOD: "mod", POW: "pow"}
 BIT_NAMES = {BAND: "band", BOR: "bor", LSHIFT: "lshift", RSHIFT: "rshift"}
 
+_UNSEEN = object()
+
 MISSING_ARGS = ("not enough local symbols in stack (maybe you called a function with an "
                 "insufficient number of parameters?)")
 
 
 class Decoded:
-    """A program ready to run: instructions, their byte offsets and the reverse map."""
+    """A program ready to run: instructions, their byte offsets and the reverse map, and the
+    functions translated so far (``translate``). VMs running the same program share one."""
 
-    __slots__ = ("code", "offsets", "index_of", "program")
+    __slots__ = ("code", "raw", "offsets", "index_of", "program", "_translated", "untranslated")
+
+    @staticmethod
+    def of(program: Program) -> "Decoded":
+        decoded = getattr(program, "_decoded", None)
+        if decoded is None or decoded.program is not program:
+            decoded = Decoded(program)
+            program._decoded = decoded
+        return decoded
 
     def __init__(self, program: Program):
         instrs = decode(program)
@@ -63,7 +75,22 @@ class Decoded:
                 else:
                     op = PUSHS_RUNTIME
             code.append((int(op), arg))
+        self.raw = code
         self.code = fuse_pairs(code)
+        self._translated: dict[int, Callable | None] = {}
+        self.untranslated: dict[int, str] = {}  # entry -> why the interpreter runs it
+
+    def translated(self, entry: int) -> Callable | None:
+        """The translated function starting at instruction ``entry`` (None: interpret it)."""
+        fn = self._translated.get(entry, _UNSEEN)
+        if fn is _UNSEEN:
+            try:
+                fn = translate(self.raw, self.offsets, entry)
+            except Untranslatable as why:
+                fn = None
+                self.untranslated[entry] = str(why)
+            self._translated[entry] = fn
+        return fn
 
 
 def fuse_pairs(code: list[tuple[int, object]]) -> list[tuple[int, object]]:
@@ -183,6 +210,11 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                     target = index_of.get(closure.addr)
                     if target is None:
                         raise BuzzRuntimeError("pc out of range")
+                    fn = vm.translated(target) if vm.call_depth < MAX_TRANSLATED_DEPTH else None
+                    if fn is not None:
+                        stack.append(run_callee(vm, fn, target, closure.actrec + args, dec.offsets[pc - 1],
+                                                op == CALLS))
+                        continue
                     frames.append((pc, stack, lsyms, op == CALLS))
                     lsyms = closure.actrec + args
                     stack = []
