@@ -1,0 +1,189 @@
+"""The second execution tier gives the interpreter's results, errors and instruction counts."""
+from __future__ import annotations
+
+import math
+import struct
+from pathlib import Path
+
+import pytest
+from hypothesis import assume, given, settings, strategies as st
+
+from buzzpy.bytecode.assembly import assemble
+from buzzpy.bytecode.basm import read_basm
+from buzzpy.compiler.driver import compile_file
+from buzzpy.errors import BuzzError, BuzzRuntimeError
+from buzzpy.vm.api import VM
+from buzzpy.vm.interp import PUSHCN, PUSHF, PUSHL, RET1, Decoded
+from buzzpy.vm.translate import MAX_TRANSLATED_DEPTH, Untranslatable, translate
+from tests.conftest import CONFORMANCE, REPO
+
+LANG = sorted((REPO / "tests" / "lang").rglob("*.bzz"))
+SHARED_CASES = sorted(CONFORMANCE.glob("*.bzz")) if CONFORMANCE else []
+
+
+def outcome(load, translate_functions: bool, calls: tuple = ()) -> tuple:
+    """What a user sees of a run: log lines, the error with its location and call sites, and
+    the instruction count."""
+    lines: list[str] = []
+    vm = VM(output=lines.append, translate=translate_functions, rng_seed=7, max_instructions=200_000)
+    try:
+        load(vm)
+        vm.run_script()
+        for name, args in calls:
+            lines.append(repr(vm.to_python(vm.call(name, *args))))
+    except BuzzRuntimeError as err:
+        return lines, err.message, err.span, vm.traceback(err), None
+    except BuzzError as err:
+        return lines, str(err), None, None, None
+    return lines, None, None, None, vm.instructions
+
+
+def same_in_both_tiers(load, calls: tuple = ()) -> tuple:
+    interpreted = outcome(load, False, calls)
+    translated = outcome(load, True, calls)
+    assert translated == interpreted
+    return translated
+
+
+@pytest.mark.parametrize("path", LANG, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_language_cases_run_the_same_translated(path: Path):
+    same_in_both_tiers(lambda vm: vm.load_file(str(path)))
+
+
+@pytest.mark.skipif(not SHARED_CASES, reason="the shared conformance material (../shared) is not present")
+@pytest.mark.parametrize("path", SHARED_CASES, ids=lambda p: p.stem)
+def test_conformance_programs_run_the_same_translated(path: Path):
+    same_in_both_tiers(lambda vm: vm.load_file(str(path)))
+
+
+VALUES = st.sampled_from(["nil", "0", "1", "-3", "2147483647", "0.5", "-0.0", "1.0 / 0.0", "0.0 / 0.0",
+                          "'a'", "'b'", "{}", "{.x = 1}", "math.pi"])
+BINARY = st.sampled_from(["+", "-", "*", "/", "%", "^", "==", "!=", "<", "<=", ">", ">=", "and", "or",
+                          "&", "|", "<<", ">>"])
+
+
+@settings(max_examples=300, deadline=None)
+@given(VALUES, BINARY, VALUES, st.booleans())
+def test_operators_on_every_kind_of_value_agree(a, op, b, via_locals):
+    """Each operator on constants (folded by the translation) and on variables (not folded)."""
+    assume(not (a.startswith("{") and b.startswith("{") and op in ("<", "<=", ">", ">=")))  # by address
+    body = (f"var x = {a}  var y = {b}  return x {op} y" if via_locals else f"return {a} {op} {b}")
+    source = f"function f() {{ {body} }}\nlog(f())"
+    same_in_both_tiers(lambda vm: vm.load_source(source, "ops.bzz"))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.sampled_from(["t.k = i", "t[i] = nil", "t[i % 3] = f", "i = i + 1", "if (i > 2) i = i * 2",
+                                 "s = s .. 'x'", "t.k = nil", "foreach(t, function(k, v) { n = n + 1 })",
+                                 "while (i < 5) { i = i + 1 }"]), min_size=1, max_size=8))
+def test_statement_sequences_agree(statements):
+    body = "\n".join(statements)
+    source = ("n = 0\nfunction f(x) { return x }\n"
+              f"function g() {{ var i = 0  var s = ''  var t = {{}}\n{body}\nreturn i }}\n"
+              "log(g(), ' ', n)")
+    same_in_both_tiers(lambda vm: vm.load_source(source, "statements.bzz"))
+
+
+def test_host_calls_with_missing_arguments_fail_alike():
+    source = "function f(a, b) { return a + b }"
+    result = same_in_both_tiers(lambda vm: vm.load_source(source, "args.bzz"), calls=(("f", (1,)),))
+    assert result[1].startswith("wrong number of local variables")
+
+
+def test_errors_in_nested_calls_list_every_call_site():
+    source = "function a(t) { return t.x.y }\nfunction b(t) { return a(t) + 1 }\nfunction c() { return b({}) }"
+    result = same_in_both_tiers(lambda vm: vm.load_source(source, "nest.bzz"), calls=(("c", ()),))
+    assert [s.line for s in result[3]] == [1, 2, 3]
+
+
+def test_recursion_deeper_than_the_translated_depth_is_interpreted():
+    depth = 20 * MAX_TRANSLATED_DEPTH
+    source = "function down(n) { if (n == 0) return 0  return 1 + down(n - 1) }"
+    result = same_in_both_tiers(lambda vm: vm.load_source(source, "deep.bzz"), calls=(("down", (depth,)),))
+    assert result[0] == [repr(depth)]
+
+
+def test_an_endless_loop_in_a_translated_function_is_stopped():
+    vm = VM(output=lambda s: None, max_instructions=10_000)
+    vm.load_source("function step() { var i = 0  while (1) { i = i + 1 } }", "loop.bzz")
+    vm.run_script()
+    with pytest.raises(BuzzRuntimeError, match="instruction budget exceeded") as err:
+        vm.call("step")
+    assert err.value.span.line == 1
+    assert vm.decoded.translated(vm.decoded.index_of[vm.globals["step"].addr]) is not None
+
+
+def test_swarm_exec_frames_are_left_on_errors_too():
+    source = ("s = swarm.create(1)\ns.join()\nfunction bad() { return nil + 1 }\n"
+              "function ok() { return swarm.id() }\n"
+              "function run_ok() { return s.exec(ok) }\nfunction run_bad() { s.exec(bad) }")
+    for tier in (False, True):
+        vm = VM(output=lambda s: None, translate=tier)
+        vm.load_source(source, "swarm.bzz")
+        vm.run_script()
+        assert vm.call("run_ok") == 1  # swarm.id() inside s.exec is the swarm's id
+        assert vm.swarmstack == []
+        with pytest.raises(BuzzRuntimeError):
+            vm.call("run_bad")
+        assert vm.swarmstack == []
+
+
+# a function whose stack depth at @join depends on the path taken: the interpreter runs it
+PATH_DEPENDENT = """!2
+'f
+'log
+
+\tpushs 0
+\tpushcn @f
+\tgstore
+\tnop
+\tpushs 1
+\tgload
+\tpushnil
+\tpushs 0
+\tgload
+\tpushi 0
+\tcallc
+\tpushi 1
+\tcallc
+\tdone
+
+@f
+\tpushi 1
+\tpushi 0
+\tjumpz @join
+\tpushi 5
+@join
+\tret1
+"""
+
+
+def test_code_the_translation_does_not_model_falls_back_to_the_interpreter():
+    program = assemble(read_basm(PATH_DEPENDENT, "path.basm"))
+    lines: list[str] = []
+    vm = VM(output=lines.append)
+    vm.load(program)
+    vm.run_script()
+    assert lines == ["1"]
+    assert any("stack depths" in why for why in vm.decoded.untranslated.values())
+    decoded = Decoded(program)
+    entry = decoded.index_of[vm.globals["f"].addr]
+    with pytest.raises(Untranslatable, match="stack depths"):
+        translate(decoded.raw, decoded.offsets, entry)
+
+
+def test_every_function_of_the_mission_script_is_translated():
+    program = compile_file(str(REPO / "scripts" / "mission.bzz"))
+    decoded = Decoded(program)
+    entries = sorted({decoded.index_of[arg] for op, arg in decoded.raw if op in (PUSHCN, PUSHL)})
+    assert len(entries) > 10
+    for entry in entries:
+        assert callable(translate(decoded.raw, decoded.offsets, entry))
+
+
+def test_nan_and_infinite_constants_keep_their_bits():
+    negative_nan = -math.copysign(math.nan, 1.0)
+    for constant in (negative_nan, math.inf, -math.inf, -0.0):
+        code = [(PUSHF, constant), (RET1, None)]
+        value = translate(code, [0, 5], 0)(VM(), [None])
+        assert struct.pack("<d", value) == struct.pack("<d", constant)
