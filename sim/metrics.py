@@ -76,10 +76,13 @@ class CoverageReporter:
 
     def record(self, world) -> None:
         rows, cols = self.first_visit_s.shape
-        ix = np.clip((world.poses[:, 0] / self.block_m).astype(int), 0, cols - 1)
-        iy = np.clip((world.poses[:, 1] / self.block_m).astype(int), 0, rows - 1)
-        cells = self.first_visit_s[iy, ix]
-        self.first_visit_s[iy, ix] = np.minimum(cells, world.time_s)
+        t = world.time_s
+        first = self.first_visit_s
+        block = self.block_m
+        for x, y in world.poses[:, :2].tolist():  # a Python loop beats numpy's overheads for a few robots
+            ix, iy = min(max(int(x / block), 0), cols - 1), min(max(int(y / block), 0), rows - 1)
+            if first[iy, ix] > t:
+                first[iy, ix] = t
 
     def explored(self) -> float:
         return explored_fraction(self.first_visit_s, self.free)

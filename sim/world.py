@@ -203,7 +203,6 @@ class World:
         n = len(poses)
         noise = self.scenario.noise
         near = sensors.close_pairs(poses, 2.0 + 2 * RADIUS_M + 0.1)
-        pairs = (near[0], near[1])
         out: list[dict] = [{} for _ in range(n)]
         if "pose" in self.used:
             for k, p in enumerate(poses.tolist()):
@@ -227,6 +226,9 @@ class World:
                 out[k][device] = values[k] if not isinstance(values, tuple) else (values[0][k], values[1][k])
 
         def fill_ranger(device: str, spec: sensors.RangerSpec) -> None:
+            # only robots this close can block a ray (it starts on the body, at RADIUS_M)
+            close = near[2] <= spec.max_m + 3 * RADIUS_M
+            pairs = (near[0][close], near[1][close])
             distances = sensors.rangers(self.arena, poses, spec, RADIUS_M, pairs, self.rng)
             rows = bindings.ranger_rows(distances, spec.max_m, device == "proximity")
             for k in np.flatnonzero(wanted(device)).tolist():

@@ -44,12 +44,27 @@ def to_wire(vm, value: Any, depth: int = 0) -> Any:
     if depth > MAX_DEPTH:
         raise Unserializable("table nested too deeply (or containing itself)")
     if t is Table:
-        return {to_wire(vm, k, depth + 1): to_wire(vm, v, depth + 1) for k, v in vm.table_items(value)}
+        return _table_to_wire(vm, value, depth)
     if t is Closure and len(value.actrec) == 1:
         return msgpack.ExtType(CLOSURE_EXT, msgpack.packb([1, value.addr]))
     if t is NativeClosure and len(value.actrec) == 1:
         return msgpack.ExtType(CLOSURE_EXT, msgpack.packb([0, value.fid]))
     raise Unserializable(f"a {'closure with captured variables' if t is Closure else t.__name__} cannot be sent")
+
+
+def _table_to_wire(vm, table: Table, depth: int) -> dict:
+    d = table.d
+    ids = vm.strings.ids
+    try:  # all keys known strings (records such as {.id = id, .t = t}): their bucket is id % 10
+        keys = sorted(d, key=lambda k: ids[k] % 10)
+    except (KeyError, TypeError):  # numbers, or a string without an id yet (which gets one here)
+        keys = table.keys_in_order(vm.strings.id_of)
+    out = {}
+    for k in keys:
+        v = d[k]
+        tv = type(v)
+        out[k] = v if (tv is int or tv is float or tv is str) else to_wire(vm, v, depth + 1)
+    return out
 
 
 def message_to_wire(vm, msg: Message) -> list:
@@ -64,7 +79,10 @@ def message_to_wire(vm, msg: Message) -> list:
 
 
 def encode_message(vm, msg: Message) -> bytes:
-    return msgpack.packb(message_to_wire(vm, msg), use_single_float=True)
+    packer = vm.extensions.get("msgpack_packer")
+    if packer is None:  # one per VM: building a Packer costs more than packing a small message
+        packer = vm.extensions["msgpack_packer"] = msgpack.Packer(use_single_float=True)
+    return packer.pack(message_to_wire(vm, msg))
 
 
 # ---------------------------------------------------------------- decoding
