@@ -53,8 +53,17 @@ class Physics:
         self._add_static(arena)
         self._fields = batch.BodyFields.BODY_ID | batch.BodyFields.POSITION | batch.BodyFields.ANGLE
         self._layout = batch.get_body_layout(self._fields)
-        self._rows: np.ndarray | None = None    # where each robot's record sits in a batch read
-        self._ids: np.ndarray | None = None
+        self._motion = batch.BodyFields.VELOCITY | batch.BodyFields.ANGULAR_VELOCITY
+        layout = batch.get_body_layout(self._motion)
+        self._motion_stride = layout.float_stride
+        self._velocity_col = layout[batch.BodyFields.VELOCITY][0]
+        self._turn_col = layout[batch.BodyFields.ANGULAR_VELOCITY][0]
+        # Batch reads and writes list every body in the space's own order (robots and their
+        # control bodies interleaved, then the static body): where ours are, by id.
+        self._ids: bytes | None = None
+        self._rows: np.ndarray | None = None          # robot bodies
+        self._control_rows: np.ndarray | None = None  # their control bodies
+        self._pose_cells: np.ndarray | None = None    # flat indices of x, y, angle in a pose read
 
     def _add_static(self, arena: Arena) -> None:
         c = arena.cell_m
@@ -91,8 +100,19 @@ class Physics:
         self.space.add(body, shape, control, joint)
         self.bodies.append(body)
         self.controls.append(control)
-        self._rows = None
+        self._ids = None
         return len(self.bodies) - 1
+
+    def _locate(self, ids: bytes) -> None:
+        """Find our bodies in the order of a batch read whose BODY_ID column is ``ids``."""
+        row_of = {body_id: row for row, body_id in enumerate(np.frombuffer(ids, dtype=np.int64).tolist())}
+        self._rows = np.array([row_of[b.id] for b in self.bodies], dtype=np.int64)
+        self._control_rows = np.array([row_of[c.id] for c in self.controls], dtype=np.int64)
+        layout = self._layout
+        x, angle = layout[batch.BodyFields.POSITION][0], layout[batch.BodyFields.ANGLE][0]
+        columns = np.array([x, x + 1, angle])
+        self._pose_cells = (self._rows[:, None] * layout.float_stride + columns[None, :]).ravel()
+        self._ids = ids
 
     def poses(self) -> np.ndarray:
         """[N, 3] array of x, y, yaw for the robots, in the order they were added."""
@@ -101,22 +121,31 @@ class Physics:
             return np.zeros((0, 3))
         buf = batch.Buffer()
         batch.get_space_bodies(self.space, self._fields, buf)
-        ids = np.frombuffer(buf.int_buf(), dtype=np.int64)
-        if self._rows is None or len(ids) != len(self._ids) or not np.array_equal(ids, self._ids):
-            # records come in the space's own order (control bodies interleaved): find ours by id
-            row_of = {int(body_id): row for row, body_id in enumerate(ids.tolist())}
-            self._rows = np.array([row_of[b.id] for b in self.bodies])
-            self._ids = ids.copy()
-        data = np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, self._layout.float_stride)
-        return data[self._rows][:, [1, 2, 0]]  # packed as angle, x, y
+        ids = bytes(buf.int_buf())
+        if ids != self._ids:
+            self._locate(ids)
+        data = np.frombuffer(buf.float_buf(), dtype=np.float64)
+        return data.take(self._pose_cells).reshape(n, 3)
 
     def drive(self, forward_mps: np.ndarray, turn_radps: np.ndarray, yaw: np.ndarray) -> None:
-        """Command every robot's forward speed (along its heading) and turn rate."""
-        vx = (forward_mps * np.cos(yaw)).tolist()
-        vy = (forward_mps * np.sin(yaw)).tolist()
-        for control, body, x, y, w in zip(self.controls, self.bodies, vx, vy, turn_radps.tolist()):
-            control.velocity = (x, y)
-            body.angular_velocity = w
+        """Command every robot's forward speed (along its heading) and turn rate.
+
+        One batch read and write for all bodies: the control bodies get the velocity, the
+        robots the turn rate, and every other value is written back as it was read."""
+        if not self.bodies:
+            return
+        if self._ids is None:
+            self.poses()
+        buf = batch.Buffer()
+        batch.get_space_bodies(self.space, self._motion, buf)
+        motion = np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, self._motion_stride).copy()
+        vx = self._velocity_col
+        motion[self._control_rows, vx] = forward_mps * np.cos(yaw)
+        motion[self._control_rows, vx + 1] = forward_mps * np.sin(yaw)
+        motion[self._rows, self._turn_col] = turn_radps
+        update = batch.Buffer()
+        update.set_float_buf(motion.tobytes())
+        batch.set_space_bodies(self.space, self._motion, update)
 
     def advance(self, dt: float) -> None:
         h = dt / self.substeps
