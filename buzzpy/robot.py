@@ -15,8 +15,7 @@ and neighbour data come from and where the packet goes.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, NamedTuple
 
 from buzzpy.errors import BuzzRuntimeError, PacketError
 from buzzpy.bytecode.program import Program
@@ -29,9 +28,11 @@ from buzzpy.vm.api import VM
 from buzzpy.vm.values import Closure, NativeClosure
 
 
-@dataclass(frozen=True, slots=True)
-class Delivery:
-    """A packet heard this step, with where its sender was (ARGoS range-and-bearing units)."""
+class Delivery(NamedTuple):
+    """A packet heard this step, with where its sender was (ARGoS range-and-bearing units).
+
+    A named tuple: hosts make one per packet and receiver every step, and a tuple is
+    made four times faster than a frozen dataclass."""
 
     packet: bytes
     distance: float      # centimetres, as ARGoS reports it
@@ -107,19 +108,25 @@ class Robot:
     def _receive(self, deliveries: list[Delivery], counters: TrafficCounters):
         messages = []
         neighbours: dict[int, tuple[float, float, float]] = {}
-        for d in deliveries:
-            counters.bytes_received += len(d.packet)
-            counters.packets_received += 1
+        decode, vm, rid = self.decoder.decode, self.vm, self.rid
+        received = malformed_packets = malformed_messages = 0
+        for packet, distance, azimuth, elevation in deliveries:
+            received += len(packet)
             try:
-                sender, msgs, bad = self.decoder.decode(self.vm, d.packet)
+                sender, msgs, bad = decode(vm, packet)
             except PacketError:
-                counters.malformed_packets += 1
+                malformed_packets += 1
                 continue
-            counters.malformed_messages += bad
-            if sender == self.rid:
+            malformed_messages += bad
+            if sender == rid:
                 continue
-            neighbours[sender] = (d.distance, d.azimuth, d.elevation)
-            messages.extend((sender, m) for m in msgs)
+            neighbours[sender] = (distance, azimuth, elevation)
+            for m in msgs:
+                messages.append((sender, m))
+        counters.bytes_received += received
+        counters.packets_received += len(deliveries)
+        counters.malformed_packets += malformed_packets
+        counters.malformed_messages += malformed_messages
         return messages, neighbours
 
     def _guard(self, fn, *args) -> None:

@@ -75,18 +75,21 @@ def parse_packet(vm, data: bytes) -> tuple[int, list[Message], int]:
     return _parse(Decoding(vm), data)
 
 
-def _parse(ctx: Decoding, data: bytes) -> tuple[int, list[Message], int]:
+def _parse(ctx: Decoding, data: bytes, u: msgpack.Unpacker | None = None) -> tuple[int, list[Message], int]:
+    """Decode with ``u`` (an unpacker that has consumed everything fed to it so far) or a new
+    one. A PacketError leaves ``u`` holding part of an object: the caller must drop it."""
     if not isinstance(data, (bytes, bytearray)):
         raise PacketError("a packet must be bytes")
-    u = unpacker()
+    if u is None:
+        u = unpacker()
     try:
+        start = end = u.tell()  # positions count every byte ever fed
         u.feed(data)
         objects: list[Any] = []
-        end = 0
         for obj in u:
             objects.append(obj)
             end = u.tell()  # where the last complete object ended
-        if end != len(data):
+        if end - start != len(data):
             raise PacketError("truncated packet")
     except (ValueError, TypeError, msgpack.UnpackException, PacketError, UnicodeDecodeError) as err:
         raise PacketError(f"undecodable packet: {err}") from None
@@ -113,6 +116,7 @@ class PacketDecoder:
 
     def __init__(self) -> None:
         self._cache: dict[bytes, tuple[int, list[Message], int] | PacketError] = {}
+        self._unpacker: msgpack.Unpacker | None = None  # reused: making one costs as much as a parse
 
     def new_step(self) -> None:
         self._cache.clear()
@@ -121,9 +125,12 @@ class PacketDecoder:
         cached = self._cache.get(data)
         if cached is None:
             ctx = Decoding(vm)
+            if self._unpacker is None:
+                self._unpacker = unpacker()
             try:
-                result = _parse(ctx, data)
+                result = _parse(ctx, data, self._unpacker)
             except PacketError as err:
+                self._unpacker = None
                 self._cache[data] = err
                 raise
             if ctx.vm_specific:

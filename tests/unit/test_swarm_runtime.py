@@ -287,3 +287,29 @@ def test_the_same_seed_gives_the_same_run():
 
     assert run(5) == run(5)
     assert run(5) != run(6)
+
+
+packet_parts = st.lists(st.one_of(st.binary(max_size=12), st.sampled_from([
+    b"\x03", b"\x92\x01", b"\x93\x00\xa1t\x07", b"\x93\x00\xa1t\x81\xa1k\x02", b"\xc1", b"\x93\x00"])),
+    min_size=1, max_size=4).map(b"".join)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(packet_parts, min_size=1, max_size=8))
+def test_one_decoder_for_many_packets_reads_each_as_a_fresh_parse_would(packets):
+    """The decoder reuses its unpacker; a truncated or bad packet must not spill into the next."""
+    from buzzpy.errors import PacketError
+    from buzzpy.swarm.packet import PacketDecoder, parse_packet
+    vm = make_robot().vm
+    decoder = PacketDecoder()
+
+    def read(fn, data):
+        try:
+            sender, messages, bad = fn(vm, data)
+        except PacketError:
+            return "malformed"
+        return sender, [(m.kind, plain(vm, getattr(m, "value", None))) for m in messages], bad
+
+    for data in packets:
+        decoder.new_step()  # no cached results: every packet is parsed
+        assert read(decoder.decode, data) == read(parse_packet, data)
