@@ -110,24 +110,21 @@ def ranger_rows(distances: np.ndarray, window_m: float, proximity: bool) -> list
     if not proximity:
         return [(row, None) for row in d32]
     # ARGoS-style value: 0 when nothing is near, rising to 1 at contact
-    values = np.clip(1.0 - distances / window_m, 0.0, 1.0).astype(np.float32).tolist()
+    values = np.minimum(np.maximum(1.0 - distances / window_m, 0.0), 1.0).astype(np.float32).tolist()
     return list(zip(d32, values))
 
 
 def _ranges(rows: tuple[list, list | None], angles: list[float]) -> Table:
     """A 0-indexed table of {angle, distance (m, absent when nothing is in range)[, value]}."""
     distances, values = rows
-    d = {}
     inf = math.inf
-    for k, a in enumerate(angles):
-        entry = {"angle": a}
-        dist = distances[k]
-        if dist != inf:
-            entry["distance"] = dist
-        if values is not None:
-            entry["value"] = values[k]
-        d[k] = Table(entry)
-    return Table(d)
+    if values is None:
+        entries = [Table({"angle": a, "distance": dist}) if dist != inf else Table({"angle": a})
+                   for a, dist in zip(angles, distances)]
+    else:
+        entries = [Table({"angle": a, "distance": dist, "value": v}) if dist != inf else Table({"angle": a, "value": v})
+                   for a, dist, v in zip(angles, distances, values)]
+    return Table(dict(enumerate(entries)))
 
 
 IR_ANGLES = np.asarray(sensors.IR.angles, dtype=np.float32).tolist()

@@ -34,8 +34,9 @@ def cast_rays(arena: Arena, origins: np.ndarray, angles: np.ndarray, start_m: fl
     ox, oy = origins[:, 0, None, None] / cell, origins[:, 1, None, None] / cell
     ix = (ox + np.cos(angles)[..., None] * ts).astype(np.int32)      # [N, R, K]
     iy = (oy + np.sin(angles)[..., None] * ts).astype(np.int32)
-    np.clip(ix, 0, cols - 1, out=ix)
-    np.clip(iy, 0, rows - 1, out=iy)
+    # clamp to the grid (np.clip's Python wrapper costs more than the work here)
+    np.minimum(np.maximum(ix, 0, out=ix), cols - 1, out=ix)
+    np.minimum(np.maximum(iy, 0, out=iy), rows - 1, out=iy)
     hit = arena.flat_grid[iy * cols + ix]
     first = hit.argmax(axis=2)
     dist = ts[first] * cell - start_m - step / 2

@@ -119,6 +119,7 @@ class World:
             self.physics.add_robot(x, y, yaw)
             self.robots.append(self._make_robot(index, kind, program, natives))
         self.poses = self.physics.poses()
+        self._carrying: dict[tuple[str, bool], tuple[np.ndarray, list[int]]] = {}
         # Buzz reads globals only by names compiled into the program, so a sensor whose
         # global the script never names need not be computed or published.
         self.used = frozenset(name for name in bindings.SENSOR_GLOBALS if name in set(program.strings))
@@ -217,12 +218,10 @@ class World:
                 out[k]["pose"] = (x + jitter[k, 0], y + jitter[k, 1], yaw)
 
         def wanted(device: str) -> np.ndarray:
-            if device not in self.used:
-                return np.zeros(n, dtype=bool)
-            return np.array([r.kind.has(device) for r in self.robots], dtype=bool)
+            return self._carriers(device)[0]
 
         def fill(device: str, values) -> None:
-            for k in np.flatnonzero(wanted(device)).tolist():
+            for k in self._carriers(device)[1]:
                 out[k][device] = values[k] if not isinstance(values, tuple) else (values[0][k], values[1][k])
 
         def fill_ranger(device: str, spec: sensors.RangerSpec) -> None:
@@ -231,7 +230,7 @@ class World:
             pairs = (near[0][close], near[1][close])
             distances = sensors.rangers(self.arena, poses, spec, RADIUS_M, pairs, self.rng)
             rows = bindings.ranger_rows(distances, spec.max_m, device == "proximity")
-            for k in np.flatnonzero(wanted(device)).tolist():
+            for k in self._carriers(device)[1]:
                 out[k][device] = distances[k]
                 out[k][device + "_rows"] = rows[k]   # the same, as float32 lists for the Buzz tables
 
@@ -254,6 +253,15 @@ class World:
                 out[k]["lidar"] = self._scans[1][row]
                 out[k]["lidar_static"] = self._scans[0][row]
         return out
+
+    def _carriers(self, device: str) -> tuple[np.ndarray, list[int]]:
+        """(mask, indices) of the robots that carry ``device``, if the script uses it at all."""
+        key = (device, device in self.used)
+        found = self._carrying.get(key)
+        if found is None:
+            mask = np.array([key[1] and r.kind.has(device) for r in self.robots], dtype=bool)
+            found = self._carrying[key] = (mask, np.flatnonzero(mask).tolist())
+        return found
 
     def _lidar(self, poses: np.ndarray, who: np.ndarray, kind: RobotKind) -> tuple[np.ndarray, np.ndarray]:
         """(scans of the static world, scans that other robots also block), both [len(who), rays].
