@@ -25,6 +25,11 @@ class Program:
     code: bytes
     debug: dict[int, Span] = field(default_factory=dict)
 
+    def __getstate__(self) -> dict:
+        # VMs attach their decoded form (with translated functions) to the program they run;
+        # it is rebuilt where the program lands, and functions made by exec cannot be pickled.
+        return {k: v for k, v in self.__dict__.items() if k != "_decoded"}
+
     @staticmethod
     def header_size(strings: list[str]) -> int:
         return 2 + sum(len(_encode_string(s)) + 1 for s in strings)

@@ -10,7 +10,7 @@ from hypothesis import assume, given, settings, strategies as st
 
 from buzzpy.bytecode.assembly import assemble
 from buzzpy.bytecode.basm import read_basm
-from buzzpy.compiler.driver import compile_file
+from buzzpy.compiler.driver import compile_file, compile_source
 from buzzpy.errors import BuzzError, BuzzRuntimeError
 from buzzpy.vm.api import VM
 from buzzpy.vm.interp import PUSHCN, PUSHF, PUSHL, RET1, Decoded
@@ -187,3 +187,18 @@ def test_nan_and_infinite_constants_keep_their_bits():
         code = [(PUSHF, constant), (RET1, None)]
         value = translate(code, [0, 5], 0)(VM(), [None])
         assert struct.pack("<d", value) == struct.pack("<d", constant)
+
+
+def test_a_program_that_has_run_can_still_be_pickled_for_workers():
+    import pickle
+    source = "function f() { return 1 }\nx = f()"
+    program = compile_source(source, "p.bzz")
+    vm = VM()
+    vm.load(program)
+    vm.run_script()
+    copy = pickle.loads(pickle.dumps(program))
+    assert copy == program
+    again = VM()
+    again.load(copy)
+    again.run_script()
+    assert again.globals["x"] == 1
