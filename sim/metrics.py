@@ -76,13 +76,19 @@ class CoverageReporter:
 
     def record(self, world) -> None:
         rows, cols = self.first_visit_s.shape
-        t = world.time_s
-        first = self.first_visit_s
-        block = self.block_m
-        for x, y in world.poses[:, :2].tolist():  # a Python loop beats numpy's overheads for a few robots
-            ix, iy = min(max(int(x / block), 0), cols - 1), min(max(int(y / block), 0), rows - 1)
-            if first[iy, ix] > t:
-                first[iy, ix] = t
+        if len(world.poses) <= 32:  # for a few robots a Python loop is cheaper than numpy's calls
+            first, t, block = self.first_visit_s, world.time_s, self.block_m
+            for x, y in world.poses[:, :2].tolist():
+                ix, iy = min(max(int(x / block), 0), cols - 1), min(max(int(y / block), 0), rows - 1)
+                if first[iy, ix] > t:
+                    first[iy, ix] = t
+            return
+        cells = (world.poses[:, :2] / self.block_m).astype(np.int64)
+        ix = np.minimum(np.maximum(cells[:, 0], 0), cols - 1)   # np.clip's wrapper costs more than this
+        iy = np.minimum(np.maximum(cells[:, 1], 0), rows - 1)
+        flat = self.first_visit_s.reshape(-1)
+        at = iy * cols + ix
+        flat[at] = np.minimum(flat[at], world.time_s)
 
     def explored(self) -> float:
         return explored_fraction(self.first_visit_s, self.free)

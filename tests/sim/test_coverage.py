@@ -1,0 +1,27 @@
+"""The coverage reporter: the first time each 0.5 m block was visited, for few and many robots."""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from buzzpy.sim.arena import Arena
+from buzzpy.sim.metrics import CoverageReporter
+
+
+@pytest.mark.parametrize("robots", [5, 200])  # a Python loop below 33 robots, numpy above
+def test_first_visits_are_the_earliest_time_each_block_held_a_robot(robots):
+    rng = np.random.default_rng(robots)
+    world = SimpleNamespace(arena=Arena(np.zeros((100, 100), bool), 0.1), poses=None, time_s=0.0)
+    reporter = CoverageReporter(world)  # 0.5 m blocks: 20 x 20
+    expected = np.full((20, 20), np.inf)
+    for step in range(1, 40):
+        world.time_s = step * 0.1
+        xy = rng.uniform(-1.0, 11.0, (robots, 2))  # some outside the arena: counted at its edge
+        world.poses = np.column_stack([xy, np.zeros(robots)])
+        reporter.record(world)
+        for x, y in xy:
+            ix, iy = min(max(int(x / 0.5), 0), 19), min(max(int(y / 0.5), 0), 19)
+            expected[iy, ix] = min(expected[iy, ix], world.time_s)
+    assert np.array_equal(reporter.first_visit_s, expected)
