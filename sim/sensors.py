@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -28,8 +29,7 @@ def cast_rays(arena: Arena, origins: np.ndarray, angles: np.ndarray, start_m: fl
         return np.full((n, r), np.inf)
     cell = arena.cell_m
     step = step_m or min(cell / 2, range_m / 20)
-    k = max(1, int(math.ceil(range_m / step)))
-    ts = (start_m + step * np.arange(1, k + 1)) / cell              # [K], in cells
+    ts = _samples(start_m, step, range_m, cell)                      # [K], in cells
     rows, cols = arena.grid.shape
     ox, oy = origins[:, 0, None, None] / cell, origins[:, 1, None, None] / cell
     ix = (ox + np.cos(angles)[..., None] * ts).astype(np.int32)      # [N, R, K]
@@ -40,7 +40,17 @@ def cast_rays(arena: Arena, origins: np.ndarray, angles: np.ndarray, start_m: fl
     hit = arena.flat_grid[iy * cols + ix]
     first = hit.argmax(axis=2)
     dist = ts[first] * cell - start_m - step / 2
-    return np.where(hit.any(axis=2), np.maximum(dist, 0.0), np.inf)
+    any_hit = (first > 0) | hit[:, :, 0]  # argmax is 0 both for a hit at 0 and for no hit
+    return np.where(any_hit, np.maximum(dist, 0.0), np.inf)
+
+
+@lru_cache(maxsize=64)
+def _samples(start_m: float, step_m: float, range_m: float, cell_m: float) -> np.ndarray:
+    """Where a ray is sampled, in cells from the robot's centre (the same few rings every step)."""
+    k = max(1, int(math.ceil(range_m / step_m)))
+    ts = (start_m + step_m * np.arange(1, k + 1)) / cell_m
+    ts.flags.writeable = False
+    return ts
 
 
 def robot_occlusion(positions: np.ndarray, angles: np.ndarray, start_m: float, range_m: float,

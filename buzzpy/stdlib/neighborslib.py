@@ -141,9 +141,6 @@ def set_neighbors(vm, neighbours: dict[int, tuple[float, float, float]]) -> None
         vm.extensions["neighbour_keys"] = True
         for name in (POSES, "distance", "azimuth", "elevation"):
             vm.strings.register(name)
-    flat = f32_many([v for triple in neighbours.values() for v in triple])
-    poses = Table()
-    d = poses.d
-    for k, rid in enumerate(neighbours):
-        d[rid] = Table({"distance": flat[3 * k], "azimuth": flat[3 * k + 1], "elevation": flat[3 * k + 2]})
-    table.d[POSES] = poses
+    flat = iter(f32_many([v for triple in neighbours.values() for v in triple]))
+    table.d[POSES] = Table({rid: Table({"distance": distance, "azimuth": azimuth, "elevation": elevation})
+                            for rid, distance, azimuth, elevation in zip(neighbours, flat, flat, flat)})
