@@ -48,6 +48,7 @@ MISSING_ARGS = ("not enough local symbols in stack (maybe you called a function 
 
 _PUSHES = {PUSHNIL, PUSHF, PUSHI, PUSHS, PUSHCN, PUSHCC, PUSHL, LLOAD, PUSHT, PUSHS_RUNTIME}
 _BINARY = {ADD, SUB, MUL, DIV, MOD, POW, LAND, LOR, BAND, BOR, LSHIFT, RSHIFT, EQ, NEQ, GT, GTE, LT, LTE}
+_OTHER_OPS = {DUP, POP, UNM, LNOT, BNOT, GLOAD, GSTORE, TPUT, TGET, CALLC, CALLS, LSTORE, LREMOVE}
 _JUMPS = {JUMP, JUMPZ, JUMPNZ}
 _ENDS = {JUMP, JUMPZ, JUMPNZ, RET0, RET1}
 _ARITH = {ADD: ("add", "+"), SUB: ("sub", "-"), MUL: ("mul", "*"), DIV: ("div", None),
@@ -160,8 +161,8 @@ _HELPERS = {"Table": Table, "Closure": Closure, "NativeClosure": NativeClosure, 
 
 
 # ---------------------------------------------------------------- control flow
-def _leaders(code: list, entry: int) -> tuple[set[int], set[int]]:
-    """(every instruction reachable from ``entry``, the instructions that start a block)."""
+def _leaders(code: list, entry: int) -> set[int]:
+    """The instructions that start a block, in the code reachable from ``entry``."""
     end = len(code)
     seen: set[int] = set()
     leaders = {entry}
@@ -186,22 +187,18 @@ def _leaders(code: list, entry: int) -> tuple[set[int], set[int]]:
             elif op in (NOP, DONE) or not (op in _PUSHES or op in _BINARY or op in _OTHER_OPS):
                 raise Untranslatable(f"instruction {op} at {i}")
             i += 1
-    return seen, leaders
-
-
-_OTHER_OPS = {DUP, POP, UNM, LNOT, BNOT, GLOAD, GSTORE, TPUT, TGET, CALLC, CALLS, LSTORE, LREMOVE}
+    return leaders
 
 
 def _blocks(code: list, entry: int) -> list[tuple[int, int]]:
     """The blocks reachable from ``entry`` as (start, end) index ranges, in code order."""
-    reachable, leaders = _leaders(code, entry)
+    leaders = _leaders(code, entry)
     blocks = []
     for start in sorted(leaders):
         i = start
         while code[i][0] not in _ENDS and i + 1 not in leaders:
             i += 1
         blocks.append((start, i + 1))
-    assert all(i in reachable for s, e in blocks for i in range(s, e))
     return blocks
 
 
@@ -382,7 +379,7 @@ class _Translator:
         for i in range(start, end):
             w.instr = i
             self._instruction(i, stack, end)
-        if code_falls_through(self.code[end - 1][0]):
+        if self.code[end - 1][0] not in (JUMP, RET0, RET1):  # falls through to the next block
             stack.store_all(w)
         if guarded:
             w.indent -= 1
@@ -604,10 +601,6 @@ class _Translator:
         if back:
             w("if n > budget: raise budget_exceeded(budget)")
             w("continue")
-
-
-def code_falls_through(op: int) -> bool:
-    return op not in (JUMP, RET0, RET1)
 
 
 def translate(code: list, offsets: list, entry: int) -> Callable[[Any, list], Any]:
