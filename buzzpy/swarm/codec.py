@@ -57,7 +57,7 @@ def _table_to_wire(vm, table: Table, depth: int) -> dict:
     ids = vm.strings.ids
     try:  # all keys known strings (records such as {.id = id, .t = t}): their bucket is id % 10
         keys = sorted(d, key=lambda k: ids[k] % 10)
-    except (KeyError, TypeError):  # numbers, or a string without an id yet (which gets one here)
+    except KeyError:  # numbers, or a string without an id yet (which gets one here)
         keys = table.keys_in_order(vm.strings.id_of)
     out = {}
     for k in keys:

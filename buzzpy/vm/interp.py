@@ -18,21 +18,10 @@ from buzzpy.bytecode.disasm import decode
 from buzzpy.bytecode.opcodes import Op
 from buzzpy.bytecode.program import Program
 from buzzpy.vm import ops
+from buzzpy.vm.codes import *  # noqa: F401,F403 (the instruction numbers)
 from buzzpy.vm.translate import MAX_TRANSLATED_DEPTH, Untranslatable, run_callee, translate
 from buzzpy.vm.values import Closure, NativeClosure, Table, type_name
 
-# Internal opcodes. ``pushs`` of a string id that is not in the bytecode's own table:
-PUSHS_RUNTIME = 100
-# ``pushs NAME`` fused with the ``gload`` or ``tget`` after it (the commonest pairs by far:
-# every global read and every ``t.field``). The second instruction stays in place, so a
-# jump to it still works, and the fused one steps over it.
-GLOAD_NAMED = 101
-TGET_NAMED = 102
-
-(NOP, DONE, PUSHNIL, DUP, POP, RET0, RET1, ADD, SUB, MUL, DIV, MOD, POW, UNM, LAND, LOR, LNOT,
- BAND, BOR, BNOT, LSHIFT, RSHIFT, EQ, NEQ, GT, GTE, LT, LTE, GLOAD, GSTORE, PUSHT, TPUT, TGET,
- CALLC, CALLS, PUSHF, PUSHI, PUSHS, PUSHCN, PUSHCC, PUSHL, LLOAD, LSTORE, LREMOVE, JUMP, JUMPZ,
- JUMPNZ) = range(47)
 
 INT_MIN, INT_MAX = -2147483648, 2147483647
 ARITH_NAMES = {ADD: "add", SUB: "sub", MUL: "mul", DIV: "div", MOD: "mod", POW: "pow"}
@@ -154,7 +143,7 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                     else:
                         stack[-1] = 0 if a < b else 1
                 else:
-                    stack[-1] = _compare_op(op, a, b)
+                    stack[-1] = ops.compare_op(op, a, b)
             elif op == LLOAD:
                 if arg >= len(lsyms):
                     raise BuzzRuntimeError("wrong number of local variables", MISSING_ARGS)
@@ -366,26 +355,3 @@ def _locate(vm, error: BuzzRuntimeError, pc: int, base: int) -> None:
         if frame[3]:
             vm.swarmstack.pop()
     del frames[base:]
-
-
-def _compare_op(op: int, a: Any, b: Any) -> int:
-    if op == EQ or op == NEQ:
-        try:
-            c = ops.compare(a, b)
-        except BuzzRuntimeError:
-            return 1 if (op == EQ) == (a is b) else 0
-    else:
-        c = ops.compare(a, b)
-    if c == 2:
-        return 1
-    if op == EQ:
-        return 1 if c == 0 else 0
-    if op == NEQ:
-        return 1 if c != 0 else 0
-    if op == LT:
-        return 1 if c < 0 else 0
-    if op == LTE:
-        return 1 if c <= 0 else 0
-    if op == GT:
-        return 1 if c > 0 else 0
-    return 1 if c >= 0 else 0

@@ -10,6 +10,7 @@ from typing import Any
 
 from buzzpy.errors import BuzzRuntimeError
 from buzzpy.numeric import f32, i32, format_float
+from buzzpy.vm.codes import EQ, GT, LT, LTE, NEQ
 from buzzpy.vm.values import Closure, NativeClosure, Table, UserData, short_type_name, type_name
 
 NEG_NAN = math.copysign(math.nan, -1.0)  # what x86 produces for 0/0, inf-inf, sqrt(-1)
@@ -166,3 +167,27 @@ def check_key(key: Any) -> None:
     if key is None:
         raise BuzzRuntimeError("type mismatch", "a nil value can't be used as table key")
     raise BuzzRuntimeError("type mismatch", f"a {type_name(key)} value cannot be used as a table key")
+
+
+def compare_op(op: int, a: Any, b: Any) -> int:
+    """The result (1 or 0) of comparison instruction ``op`` (eq ... lte) on any two values."""
+    if op == EQ or op == NEQ:
+        try:
+            c = compare(a, b)
+        except BuzzRuntimeError:
+            return 1 if (op == EQ) == (a is b) else 0
+    else:
+        c = compare(a, b)
+    if c == 2:
+        return 1
+    if op == EQ:
+        return 1 if c == 0 else 0
+    if op == NEQ:
+        return 1 if c != 0 else 0
+    if op == LT:
+        return 1 if c < 0 else 0
+    if op == LTE:
+        return 1 if c <= 0 else 0
+    if op == GT:
+        return 1 if c > 0 else 0
+    return 1 if c >= 0 else 0

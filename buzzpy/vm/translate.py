@@ -30,14 +30,9 @@ from typing import Any, Callable
 from buzzpy.errors import BuzzRuntimeError
 from buzzpy.numeric import i32
 from buzzpy.vm import ops
+from buzzpy.vm.codes import *  # noqa: F401,F403 (the instruction numbers)
 from buzzpy.vm.values import Closure, NativeClosure, Table, type_name
 
-# Opcodes, as in interp (which defines the internal ones too).
-(NOP, DONE, PUSHNIL, DUP, POP, RET0, RET1, ADD, SUB, MUL, DIV, MOD, POW, UNM, LAND, LOR, LNOT,
- BAND, BOR, BNOT, LSHIFT, RSHIFT, EQ, NEQ, GT, GTE, LT, LTE, GLOAD, GSTORE, PUSHT, TPUT, TGET,
- CALLC, CALLS, PUSHF, PUSHI, PUSHS, PUSHCN, PUSHCC, PUSHL, LLOAD, LSTORE, LREMOVE, JUMP, JUMPZ,
- JUMPNZ) = range(47)
-PUSHS_RUNTIME = 100
 
 # Python frames per Buzz call are bounded: deeper calls are interpreted (the interpreter keeps its
 # frames in a list, so Buzz recursion is as deep as memory allows in both tiers).
@@ -60,6 +55,10 @@ _COMPARE = {EQ: "0 if {a} < {b} or {a} > {b} else 1", NEQ: "1 if {a} < {b} or {a
             GT: "1 if {a} > {b} else 0", LT: "1 if {a} < {b} else 0",
             GTE: "0 if {a} < {b} else 1", LTE: "0 if {a} > {b} else 1"}
 _NO_VALUE = object()
+# Instructions that push a value made at run time, and the Python expression that makes it.
+_NEW_VALUE = {PUSHT: "Table()", PUSHCN: "Closure({arg}, [None])", PUSHL: "Closure({arg}, L[:])",
+              PUSHCC: "vm.native_closure({arg})", PUSHS_RUNTIME: "vm.strings.string_of({arg})",
+              LLOAD: "L[{arg}]"}
 
 
 class Untranslatable(Exception):
@@ -107,7 +106,7 @@ def run_callee(vm, fn: Callable | None, target: int, lsyms: list, site: int, swa
         if fn is not None:
             result = fn(vm, lsyms)
         else:
-            from buzzpy.vm.interp import execute
+            from buzzpy.vm.interp import execute  # here: interp imports this module
             result = execute(vm, target, lsyms, vm.max_instructions)
     except BuzzRuntimeError as error:
         error.traceback.append(site)
@@ -400,18 +399,8 @@ class _Translator:
             st.items.append(st.top())
         elif op == POP:
             st.pop()
-        elif op == PUSHT:
-            w(f"{st.push_slot()} = Table()")
-        elif op == PUSHCN:
-            w(f"{st.push_slot()} = Closure({arg}, [None])")
-        elif op == PUSHL:
-            w(f"{st.push_slot()} = Closure({arg}, L[:])")
-        elif op == PUSHCC:
-            w(f"{st.push_slot()} = vm.native_closure({arg})")
-        elif op == PUSHS_RUNTIME:
-            w(f"{st.push_slot()} = vm.strings.string_of({arg})")
-        elif op == LLOAD:
-            w(f"{st.push_slot()} = L[{arg}]")
+        elif op in _NEW_VALUE:
+            w(f"{st.push_slot()} = {_NEW_VALUE[op].format(arg=arg)}")
         elif op == LSTORE:
             v, _ = st.pop()
             w(f"if len(L) > {arg}:")
@@ -607,7 +596,6 @@ def translate(code: list, offsets: list, entry: int) -> Callable[[Any, list], An
     """The Python function for the Buzz function starting at instruction ``entry``.
 
     Raises ``Untranslatable`` when the interpreter must run it."""
-    from buzzpy.vm.interp import _compare_op
     translator = _Translator(code, offsets, entry)
     source = translator.source()
     where: list = [None] * (len(translator.write.lines) + 2)
@@ -619,7 +607,7 @@ def translate(code: list, offsets: list, entry: int) -> Callable[[Any, list], An
         if index is not None:
             where[k + 2] = (index, ends[index] - index)  # line 1 is the def
     lines = LineMap(where, [op for op, _ in code], offsets)
-    namespace = dict(_HELPERS, LINES=lines, CONST=translator.constants, compare_op=_compare_op)
+    namespace = dict(_HELPERS, LINES=lines, CONST=translator.constants, compare_op=ops.compare_op)
     exec(compile(source, f"<buzz function at {offsets[entry]}>", "exec"), namespace)
     fn = namespace["translated"]
     fn.source = source
