@@ -81,7 +81,9 @@ class Robot:
 
     def control_step(self, deliveries: list[Delivery],
                      before_step: Callable[["Robot"], None] | None = None) -> bytes | None:
-        """One control step; returns this step's packet (None once the script has failed)."""
+        """One control step; returns this step's packet (None once the script has failed).
+
+        ``deliveries`` are ``Delivery`` tuples, or plain tuples in its field order."""
         if self.error is not None:
             return None
         self.steps += 1

@@ -7,6 +7,7 @@ the range and bearing that the receiver's range-and-bearing sensor measures.
 from __future__ import annotations
 
 import math
+from itertools import repeat
 
 import numpy as np
 
@@ -33,19 +34,23 @@ class RangeMedium:
         return i, j, d
 
     def deliver(self, poses: np.ndarray, packets: dict[int, bytes], rids: list[int]) -> list[list[Delivery]]:
-        """The deliveries each robot (by index) receives, given last step's packets by robot id."""
+        """The deliveries each robot (by index) receives, given last step's packets by robot id:
+        (packet, distance in cm, azimuth, elevation) tuples, in ``Delivery``'s field order."""
         n = len(rids)
-        inboxes: list[list[Delivery]] = [[] for _ in range(n)]
         if not packets:
-            return inboxes
+            return [[] for _ in range(n)]
         i, j, d = self.links(poses)
         if self.loss and len(i):
             keep = self.rng.random(len(i)) >= self.loss
             i, j, d = i[keep], j[keep], d[keep]
+        sent = [packets.get(rid) for rid in rids]
+        carried = np.array([p is not None for p in sent], dtype=bool)[j]
+        i, j, d = i[carried], j[carried], d[carried]
         bearing = np.arctan2(poses[j, 1] - poses[i, 1], poses[j, 0] - poses[i, 0]) - poses[i, 2]
         bearing = (bearing + math.pi) % (2 * math.pi) - math.pi
-        for r, s, dist, az in zip(i.tolist(), j.tolist(), (d * 100.0).tolist(), bearing.tolist()):
-            packet = packets.get(rids[s])
-            if packet is not None:
-                inboxes[r].append(Delivery(packet, dist, az, 0.0))
-        return inboxes
+        # Plain tuples in Delivery's field order, made by zip: a packed swarm hears 10,000
+        # packets a step, and a named tuple costs eight times as much to make. Pairs come
+        # receiver by receiver (senders ascending), so each inbox is a slice.
+        arrivals = list(zip([sent[s] for s in j.tolist()], (d * 100.0).tolist(), bearing.tolist(), repeat(0.0)))
+        bounds = np.searchsorted(i, np.arange(n + 1)).tolist()
+        return [arrivals[a:b] for a, b in zip(bounds, bounds[1:])]
