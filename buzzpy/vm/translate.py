@@ -20,8 +20,9 @@ tiers differ: the instruction budget is checked on backward jumps only and per
 function call rather than per host call (so an endless loop is still stopped,
 at the jump that closes it), and an error's instruction count includes the
 whole block. Control flow: blocks are emitted in instruction order, each
-guarded by ``if nxt <= START:``; falling through costs nothing, a forward jump
-sets ``nxt``, a backward jump sets it and restarts the enclosing loop.
+guarded by ``if nxt <= START:`` (and groups of them by one such test for the group);
+falling through costs nothing, a forward jump sets ``nxt``, a backward jump sets it
+and restarts the enclosing loop.
 """
 from __future__ import annotations
 
@@ -55,6 +56,7 @@ _COMPARE = {EQ: "0 if {a} < {b} or {a} > {b} else 1", NEQ: "1 if {a} < {b} or {a
             GT: "1 if {a} > {b} else 0", LT: "1 if {a} < {b} else 0",
             GTE: "0 if {a} < {b} else 1", LTE: "0 if {a} > {b} else 1"}
 _NO_VALUE = object()
+_FANOUT = 8  # blocks (or groups) per level of guards
 # Instructions that push a value made at run time, and the Python expression that makes it.
 _NEW_VALUE = {PUSHT: "Table()", PUSHCN: "Closure({arg}, [None])", PUSHL: "Closure({arg}, L[:])",
               PUSHCC: "vm.native_closure({arg})", PUSHS_RUNTIME: "vm.strings.string_of({arg})",
@@ -358,13 +360,30 @@ class _Translator:
         if self.backward:
             w("while True:")
             w.indent += 1
-        for start, end in self.blocks:
-            self._block(start, end)
+        self._blocks_in(self.blocks)
         w.indent = 1
         w.instr = None
         w("except (BuzzRuntimeError, IndexError, RecursionError) as exc:")
         w("raise failed(vm, exc, n, LINES, exc.__traceback__.tb_lineno) from None", 1)
         return "def translated(vm, L):\n" + "\n".join(self.write.lines) + "\n"
+
+    def _blocks_in(self, blocks: list[tuple[int, int]]) -> None:
+        """Emit blocks in groups of at most ``_FANOUT``, each group guarded as one
+        (``if nxt <= its last start``): reaching a block costs a few comparisons per level
+        instead of one per block before it (a loop late in a long function restarts the chain
+        from the top at every turn)."""
+        if len(blocks) <= _FANOUT:
+            for start, end in blocks:
+                self._block(start, end)
+            return
+        size = -(-len(blocks) // _FANOUT)
+        for k in range(0, len(blocks), size):
+            group = blocks[k:k + size]
+            self.write.instr = group[0][0]
+            self.write(f"if nxt <= {group[-1][0]}:")
+            self.write.indent += 1
+            self._blocks_in(group)
+            self.write.indent -= 1
 
     def _block(self, start: int, end: int) -> None:
         w = self.write

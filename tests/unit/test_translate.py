@@ -202,3 +202,14 @@ def test_a_program_that_has_run_can_still_be_pickled_for_workers():
     again.load(copy)
     again.run_script()
     assert again.globals["x"] == 1
+
+
+def test_long_functions_with_loops_anywhere_agree():
+    """Blocks are guarded in nested groups: jumps forward and back across groups, and out of
+    loops in the middle of a long function."""
+    ifs = "\n".join(f"  if (x == {k}) {{ y = y + {k} }} else {{ y = y - 1 }}" for k in range(60))
+    loop = "  i = 0\n  while (i < x) { if (i % 7 == 3) { y = y * 2 } i = i + 1 }"
+    source = (f"function f(x) {{\n  var y = 0\n  var i\n{loop}\n{ifs}\n{loop}\n{ifs}\n{loop}\n  return y\n}}\n"
+              "log(f(0), ' ', f(5), ' ', f(17), ' ', f(59), ' ', f(200))")
+    result = same_in_both_tiers(lambda vm: vm.load_source(source, "long.bzz"))
+    assert result[1] is None and len(result[0]) == 1
