@@ -55,7 +55,26 @@ _BITWISE = {BAND: "band", BOR: "bor", LSHIFT: "lshift", RSHIFT: "rshift"}
 _COMPARE = {EQ: "0 if {a} < {b} or {a} > {b} else 1", NEQ: "1 if {a} < {b} or {a} > {b} else 0",
             GT: "1 if {a} > {b} else 0", LT: "1 if {a} < {b} else 0",
             GTE: "0 if {a} < {b} else 1", LTE: "0 if {a} > {b} else 1"}
-_NO_VALUE = object()
+
+
+class _Kind:
+    """What translation knows of a value that is not a constant (the stack's ``value`` field
+    holds either the constant itself or one of these)."""
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __repr__(self) -> str:
+        return f"<{self.name}>"
+
+
+_NO_VALUE = _Kind("anything")
+_TABLE = _Kind("a table")          # made by pushT in this block: no type test needed
+_BOOL = _Kind("the integer 0 or 1")  # a comparison's or logical operator's result
+
+
+def _literal(value: Any) -> bool:
+    return not isinstance(value, _Kind)
 _FANOUT = 8  # blocks (or groups) per level of guards
 # Instructions that push a value made at run time, and the Python expression that makes it.
 _NEW_VALUE = {PUSHT: "Table()", PUSHCN: "Closure({arg}, [None])", PUSHL: "Closure({arg}, L[:])",
@@ -297,10 +316,10 @@ class _Stack:
     def push_const(self, value: Any) -> None:
         self.items.append((repr(value), value))
 
-    def push_slot(self) -> str:
+    def push_slot(self, kind: _Kind = _NO_VALUE) -> str:
         """A new top whose value the caller assigns to the returned slot variable."""
         name = f"s{len(self.items)}"
-        self.items.append((name, _NO_VALUE))
+        self.items.append((name, kind))
         return name
 
     def pop(self) -> tuple[str, Any]:
@@ -326,14 +345,18 @@ def _is_literal(value: Any) -> bool:
 
 def _falsy(expr: str, value: Any) -> str:
     """A Python condition: Buzz's false (nil or the integer 0)."""
-    if value is not _NO_VALUE:
+    if _literal(value):
         return "True" if value is None or (type(value) is int and value == 0) else "False"
+    if value is _BOOL:
+        return f"not {expr}"
     return f"{expr} is None or ({expr} == 0 and type({expr}) is int)"
 
 
 def _type_test(expr: str, value: Any, pytype: str) -> str:
-    if value is not _NO_VALUE:
+    if _literal(value):
         return "True" if type(value).__name__ == pytype else "False"
+    if value is _BOOL:
+        return "True" if pytype == "int" else "False"
     return f"type({expr}) is {pytype}"
 
 
@@ -419,7 +442,7 @@ class _Translator:
         elif op == POP:
             st.pop()
         elif op in _NEW_VALUE:
-            w(f"{st.push_slot()} = {_NEW_VALUE[op].format(arg=arg)}")
+            w(f"{st.push_slot(_TABLE if op == PUSHT else _NO_VALUE)} = {_NEW_VALUE[op].format(arg=arg)}")
         elif op == LSTORE:
             v, _ = st.pop()
             w(f"if len(L) > {arg}:")
@@ -445,10 +468,8 @@ class _Translator:
             key, kval = st.pop()
             t, tval = st.pop()
             out = st.push_slot()
-            if tval is not _NO_VALUE:  # a constant is never a table
-                w(f"raise not_table({t})")
+            if not self._table_check(t, tval):
                 return
-            w(f"if type({t}) is not Table: raise not_table({t})")
             self._key_check(key, kval)
             w(f"{out} = {t}.d.get({key})")
         elif op == TPUT:
@@ -460,11 +481,15 @@ class _Translator:
         elif op == LAND or op == LOR:
             b, bv = st.pop()
             a, av = st.pop()
-            join = "and" if op == LAND else "or"
-            w(f"{st.push_slot()} = 1 if (not ({_falsy(a, av)})) {join} (not ({_falsy(b, bv)})) else 0")
+            out = st.push_slot(_BOOL)
+            if av is _BOOL and bv is _BOOL:
+                w(f"{out} = {a} {'&' if op == LAND else '|'} {b}")
+            else:
+                join = "and" if op == LAND else "or"
+                w(f"{out} = 1 if (not ({_falsy(a, av)})) {join} (not ({_falsy(b, bv)})) else 0")
         elif op == LNOT:
             a, av = st.pop()
-            w(f"{st.push_slot()} = 1 if {_falsy(a, av)} else 0")
+            w(f"{st.push_slot(_BOOL)} = 1 if {_falsy(a, av)} else 0")
         elif op == UNM:
             a, _ = st.pop()
             w(f"{st.push_slot()} = unm({a})")
@@ -489,8 +514,18 @@ class _Translator:
         else:  # _leaders admits nothing else
             raise Untranslatable(f"instruction {op} at {i}")
 
-    def _key_check(self, key: str, value: Any) -> None:
+    def _table_check(self, t: str, value: Any) -> bool:
+        """Test that ``t`` is a table where that is not known; False if it never is."""
+        if value is _TABLE:
+            return True
         if value is _NO_VALUE:
+            self.write(f"if type({t}) is not Table: raise not_table({t})")
+            return True
+        self.write(f"raise not_table({t})")  # a constant or a 0/1 result
+        return False
+
+    def _key_check(self, key: str, value: Any) -> None:
+        if not _literal(value):
             self.write(f"if type({key}) is not str and type({key}) is not int and type({key}) is not float: "
                        f"check_key({key})")
         elif type(value) not in (str, int, float):
@@ -501,16 +536,14 @@ class _Translator:
         v, vval = st.pop()
         key, kval = st.pop()
         t, tval = st.pop()
-        if tval is not _NO_VALUE:  # a constant is never a table
-            w(f"raise not_table({t})")
+        if not self._table_check(t, tval):
             return
-        w(f"if type({t}) is not Table: raise not_table({t})")
         self._key_check(key, kval)
         w(f"d = {t}.d")
         w(f"d.pop({key}, None)")  # a re-assigned key moves to the end of its bucket
         if vval is None:
             return
-        if vval is _NO_VALUE:
+        if vval is _NO_VALUE or vval is _TABLE:
             w(f"v = {v}")
             w("if v is not None:")
             w(f"if type(v) is Closure or type(v) is NativeClosure: v = v.with_self({t})", 1)
@@ -546,14 +579,14 @@ class _Translator:
         w = self.write
         b, bv = st.pop()
         a, av = st.pop()
-        out = st.push_slot()
+        out = st.push_slot(_BOOL)
         fast = _COMPARE[op].format(a=a, b=b)
-        known = av if av is not _NO_VALUE else bv
-        if av is not _NO_VALUE and bv is not _NO_VALUE or known is None:
+        known = av if _literal(av) else bv
+        if _literal(av) and _literal(bv) or known is None:
             w(f"{out} = compare_op({op}, {a}, {b})")
             return
-        if known is not _NO_VALUE:
-            other = b if av is not _NO_VALUE else a
+        if _literal(known):
+            other = b if _literal(av) else a
             kind = type(known).__name__
             w(f"if type({other}) is {kind}:")
         else:

@@ -11,7 +11,7 @@ from hypothesis import assume, given, settings, strategies as st
 from buzzpy.bytecode.assembly import assemble
 from buzzpy.bytecode.basm import read_basm
 from buzzpy.compiler.driver import compile_file, compile_source
-from buzzpy.errors import BuzzError, BuzzRuntimeError
+from buzzpy.errors import BuzzError, BuzzRuntimeError, CompileError
 from buzzpy.vm.api import VM
 from buzzpy.vm.interp import PUSHCN, PUSHF, PUSHL, RET1, Decoded
 from buzzpy.vm.translate import MAX_TRANSLATED_DEPTH, Untranslatable, translate
@@ -21,7 +21,7 @@ LANG = sorted((REPO / "tests" / "lang").rglob("*.bzz"))
 SHARED_CASES = sorted(CONFORMANCE.glob("*.bzz")) if CONFORMANCE else []
 
 
-def outcome(load, translate_functions: bool, calls: tuple = ()) -> tuple:
+def outcome(load, translate_functions: bool, calls: tuple = (), compiles: bool = True) -> tuple:
     """What a user sees of a run: log lines, the error with its location and call sites, and
     the instruction count."""
     lines: list[str] = []
@@ -33,27 +33,31 @@ def outcome(load, translate_functions: bool, calls: tuple = ()) -> tuple:
             lines.append(repr(vm.to_python(vm.call(name, *args))))
     except BuzzRuntimeError as err:
         return lines, err.message, err.span, vm.traceback(err), None
+    except CompileError:
+        if compiles:  # a generated program that does not compile tests nothing
+            raise
+        return lines, "does not compile", None, None, None
     except BuzzError as err:
         return lines, str(err), None, None, None
     return lines, None, None, None, vm.instructions
 
 
-def same_in_both_tiers(load, calls: tuple = ()) -> tuple:
-    interpreted = outcome(load, False, calls)
-    translated = outcome(load, True, calls)
+def same_in_both_tiers(load, calls: tuple = (), compiles: bool = True) -> tuple:
+    interpreted = outcome(load, False, calls, compiles)
+    translated = outcome(load, True, calls, compiles)
     assert translated == interpreted
     return translated
 
 
 @pytest.mark.parametrize("path", LANG, ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_language_cases_run_the_same_translated(path: Path):
-    same_in_both_tiers(lambda vm: vm.load_file(str(path)))
+    same_in_both_tiers(lambda vm: vm.load_file(str(path)), compiles=False)  # some are compile errors
 
 
 @pytest.mark.skipif(not SHARED_CASES, reason="the shared conformance material (../shared) is not present")
 @pytest.mark.parametrize("path", SHARED_CASES, ids=lambda p: p.stem)
 def test_conformance_programs_run_the_same_translated(path: Path):
-    same_in_both_tiers(lambda vm: vm.load_file(str(path)))
+    same_in_both_tiers(lambda vm: vm.load_file(str(path)), compiles=False)
 
 
 VALUES = st.sampled_from(["nil", "0", "1", "-3", "2147483647", "0.5", "-0.0", "1.0 / 0.0", "0.0 / 0.0",
@@ -67,19 +71,32 @@ BINARY = st.sampled_from(["+", "-", "*", "/", "%", "^", "==", "!=", "<", "<=", "
 def test_operators_on_every_kind_of_value_agree(a, op, b, via_locals):
     """Each operator on constants (folded by the translation) and on variables (not folded)."""
     assume(not (a.startswith("{") and b.startswith("{") and op in ("<", "<=", ">", ">=")))  # by address
-    body = (f"var x = {a}  var y = {b}  return x {op} y" if via_locals else f"return {a} {op} {b}")
+    literal_operands = not via_locals and "{" not in a + b  # a table literal is not an operand
+    body = f"return {a} {op} {b}" if literal_operands else f"var x = {a}  var y = {b}  return x {op} y"
     source = f"function f() {{ {body} }}\nlog(f())"
     same_in_both_tiers(lambda vm: vm.load_source(source, "ops.bzz"))
 
 
 @settings(max_examples=100, deadline=None)
+@given(VALUES, VALUES, st.sampled_from(["and", "or"]), st.sampled_from(["<", "==", "!=", ">="]))
+def test_comparison_results_combined_and_branched_on_agree(a, b, join, op):
+    """Comparison results are known to be 0 or 1 and are combined and tested without checks."""
+    assume(not (a.startswith("{") and b.startswith("{") and op in ("<", ">=")))  # by address
+    source = (f"function f(x, y) {{ var r = 0\nif ((x {op} y) {join} (y {op} x)) {{ r = 1 }}\n"
+              f"if (not (y {op} x)) {{ r = r + 10 }}\n"
+              f"var t = {{}}\nt.v = (x {op} y)\nreturn r + t.v }}\nlog(f({a}, {b}))")
+    same_in_both_tiers(lambda vm: vm.load_source(source, "logic.bzz"))
+
+
+@settings(max_examples=100, deadline=None)
 @given(st.lists(st.sampled_from(["t.k = i", "t[i] = nil", "t[i % 3] = f", "i = i + 1", "if (i > 2) i = i * 2",
-                                 "s = s .. 'x'", "t.k = nil", "foreach(t, function(k, v) { n = n + 1 })",
+                                 "s = string.concat(s, 'x')", "t.k = nil", "foreach(t, function(k, v) { n = n + 1 })",
                                  "while (i < 5) { i = i + 1 }"]), min_size=1, max_size=8))
 def test_statement_sequences_agree(statements):
     body = "\n".join(statements)
     source = ("n = 0\nfunction f(x) { return x }\n"
-              f"function g() {{ var i = 0  var s = ''  var t = {{}}\n{body}\nreturn i }}\n"
+              f"function g() {{ var i = 0  var s = ''  var t = {{}}\n{body}\n"
+              "foreach(t, function(k, v) { log(k, '=', v) })\nlog(s, ' ', t.k)\nreturn i }\n"
               "log(g(), ' ', n)")
     same_in_both_tiers(lambda vm: vm.load_source(source, "statements.bzz"))
 
