@@ -166,9 +166,7 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                 if len(frames) == base:
                     vm.instructions += executed + fused + 1
                     return result
-                pc, stack, lsyms, swarm_frame = frames.pop()
-                if swarm_frame:
-                    vm.swarmstack.pop()
+                pc, stack, lsyms = frames.pop()
                 stack.append(result)
             elif op == LSTORE:
                 v = stack.pop()
@@ -187,6 +185,8 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
             elif op == JUMP:
                 pc = arg
             elif op == CALLC or op == CALLS:
+                # calls is the reference's swarm call; here it is callc, since swarm.exec
+                # pushes and pops its swarm id itself (VM.call_closure)
                 argc = stack.pop()
                 n = len(stack)
                 if type(argc) is not int or argc < 0 or argc + 1 > n:
@@ -201,10 +201,9 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                         raise BuzzRuntimeError("pc out of range")
                     fn = vm.translated(target) if vm.call_depth < MAX_TRANSLATED_DEPTH else None
                     if fn is not None:
-                        stack.append(run_callee(vm, fn, target, closure.actrec + args, dec.offsets[pc - 1],
-                                                op == CALLS))
+                        stack.append(run_callee(vm, fn, target, closure.actrec + args, dec.offsets[pc - 1]))
                         continue
-                    frames.append((pc, stack, lsyms, op == CALLS))
+                    frames.append((pc, stack, lsyms))
                     lsyms = closure.actrec + args
                     stack = []
                     pc = target
@@ -352,6 +351,4 @@ def _locate(vm, error: BuzzRuntimeError, pc: int, base: int) -> None:
     for frame in reversed(frames[base:]):
         ret_pc = frame[0]
         error.traceback.append(offsets[ret_pc - 1] if 0 < ret_pc <= len(offsets) else None)
-        if frame[3]:
-            vm.swarmstack.pop()
     del frames[base:]

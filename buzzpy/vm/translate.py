@@ -108,20 +108,20 @@ def _too_few_locals() -> BuzzRuntimeError:
     return BuzzRuntimeError("wrong number of local variables", "not enough local symbols in stack")
 
 
-def call_buzz(vm, closure: Closure, args: list, site: int, swarm: bool) -> Any:
+def call_buzz(vm, closure: Closure, args: list, site: int) -> Any:
     """A Buzz closure called from translated code: translated if it can be, else interpreted."""
     target = vm.decoded.index_of.get(closure.addr)
     if target is None:
         raise BuzzRuntimeError("pc out of range")
     fn = vm.translated(target) if vm.call_depth < MAX_TRANSLATED_DEPTH else None
-    return run_callee(vm, fn, target, closure.actrec + args, site, swarm)
+    return run_callee(vm, fn, target, closure.actrec + args, site)
 
 
-def run_callee(vm, fn: Callable | None, target: int, lsyms: list, site: int, swarm: bool) -> Any:
+def run_callee(vm, fn: Callable | None, target: int, lsyms: list, site: int) -> Any:
     """Run a called function (``fn``, or the interpreter from ``target`` if None) as a frame.
 
-    An error passing through records ``site`` (the call's offset) in its traceback and
-    leaves the swarm it entered, as the interpreter does for each frame it unwinds."""
+    An error passing through records ``site`` (the call's offset) in its traceback, as the
+    interpreter does for each frame it unwinds."""
     vm.call_depth += 1
     try:
         if fn is not None:
@@ -131,13 +131,9 @@ def run_callee(vm, fn: Callable | None, target: int, lsyms: list, site: int, swa
             result = execute(vm, target, lsyms, vm.max_instructions)
     except BuzzRuntimeError as error:
         error.traceback.append(site)
-        if swarm:
-            vm.swarmstack.pop()
         raise
     finally:
         vm.call_depth -= 1
-    if swarm:
-        vm.swarmstack.pop()
     return result
 
 
@@ -501,7 +497,7 @@ class _Translator:
             a, _ = st.pop()
             w(f"{st.push_slot()} = bitwise({_BITWISE[op]!r}, {a}, {b})")
         elif op in (CALLC, CALLS):
-            self._call(op, i, st)
+            self._call(i, st)
         elif op in _JUMPS:
             self._jump(op, arg, i, st)
         elif op == RET0:
@@ -596,7 +592,7 @@ class _Translator:
         w("else:")
         w(f"{out} = compare_op({op}, {a}, {b})", 1)
 
-    def _call(self, op: int, i: int, st: _Stack) -> None:
+    def _call(self, i: int, st: _Stack) -> None:
         w = self.write
         st.pop()  # the argument count, a literal (checked by _argc)
         argc = self.code[i - 1][1]
@@ -610,7 +606,7 @@ class _Translator:
         w("if type(c) is NativeClosure:")
         w(f"{out} = c.fn(vm, c.actrec + {arglist})", 1)
         w("elif type(c) is Closure:")
-        w(f"{out} = call_buzz(vm, c, {arglist}, {self.offsets[i]}, {op == CALLS})", 1)
+        w(f"{out} = call_buzz(vm, c, {arglist}, {self.offsets[i]})", 1)
         w("else:")
         w("raise not_closure(c)", 1)
 

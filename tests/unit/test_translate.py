@@ -10,6 +10,7 @@ from hypothesis import assume, given, settings, strategies as st
 
 from buzzpy.bytecode.assembly import assemble
 from buzzpy.bytecode.basm import read_basm
+from buzzpy.bytecode.program import Program
 from buzzpy.compiler.driver import compile_file, compile_source
 from buzzpy.errors import BuzzError, BuzzRuntimeError, CompileError
 from buzzpy.vm.api import VM
@@ -230,3 +231,71 @@ def test_long_functions_with_loops_anywhere_agree():
               "log(f(0), ' ', f(5), ' ', f(17), ' ', f(59), ' ', f(200))")
     result = same_in_both_tiers(lambda vm: vm.load_source(source, "long.bzz"))
     assert result[1] is None and len(result[0]) == 1
+
+
+RAW_CALLS = """!2
+'f
+'log
+
+\tpushs 0
+\tpushcn @f
+\tgstore
+\tnop
+\tpushs 1
+\tgload
+\tpushnil
+\tpushs 0
+\tgload
+\tpushi 0
+\tcalls
+\tpushi 1
+\tcallc
+\tpushnil
+\tpushs 0
+\tgload
+\tpushi 0
+\tcalls
+\tpushnil
+\tadd
+\tdone
+
+@f
+\tpushi 7
+\tret1
+"""
+
+
+@pytest.mark.parametrize("tier", [False, True])
+def test_a_raw_calls_instruction_is_a_plain_call(tier):
+    """``calls`` is what swarm.exec uses in the reference; in bytecode of its own it calls
+    like ``callc`` (buzzpy's swarm.exec keeps the swarm stack itself), also when it fails."""
+    lines: list[str] = []
+    vm = VM(output=lines.append, translate=tier)
+    vm.load(assemble(read_basm(RAW_CALLS, "calls.basm")))
+    with pytest.raises(BuzzRuntimeError, match="type error"):
+        vm.run_script()  # 7 + nil
+    assert lines == ["7"] and vm.swarmstack == []
+
+
+BODY_INSTRUCTIONS = [
+    "\tpushi 1", "\tpushi 0", "\tpushi 3", "\tpushf 1.5", "\tpushf -0", "\tpushs 0", "\tpushs 1", "\tpushnil", "\tdup",
+    "\tpop", "\tadd", "\tsub", "\tmul", "\tdiv", "\tmod", "\tpow", "\tunm", "\tland", "\tlor", "\tlnot", "\tband", "\tbor",
+    "\tbnot", "\tlshift", "\trshift", "\teq", "\tneq", "\tgt", "\tgte", "\tlt", "\tlte", "\tgload", "\tgstore", "\tpusht",
+    "\ttput", "\ttget", "\tcallc", "\tcalls", "\tpushcn @f", "\tpushl @f", "\tlload 0", "\tlload 1", "\tlload 2",
+    "\tlstore 1", "\tlstore 3", "\tlremove 1", "\tjump @a", "\tjumpz @a", "\tjumpnz @b", "\tret0", "\tret1", "\tpushcc 0"]
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.lists(st.sampled_from(BODY_INSTRUCTIONS), min_size=1, max_size=25), st.integers(0, 25), st.integers(0, 25),
+       st.sampled_from(["\tret0", "\tret1"]))
+def test_random_function_bodies_agree(body, at_a, at_b, last):
+    """Hand-written bytecode: whatever a function does, translated or not, the outcome is the
+    interpreter's (most random bodies are left to the interpreter; the rest are compared)."""
+    body = list(body)
+    body.insert(min(at_a, len(body)), "@a")
+    body.insert(min(at_b, len(body)), "@b")
+    text = "\n".join(["!2", "'f", "'x", "", "\tpushs 0", "\tpushcn @f", "\tgstore", "\tnop", "\tpushnil", "\tpushs 0",
+                      "\tgload", "\tpushi 2", "\tpushf 2.5", "\tpushi 2", "\tcallc", "\tpop", "\tdone", "", "@f"]
+                     + body + [last])
+    program = Program.from_bo(assemble(read_basm(text, "body.basm")).to_bo())
+    same_in_both_tiers(lambda vm: vm.load(program))
