@@ -450,15 +450,11 @@ class _Translator:
                 w(f"if {arg} > len(L): raise too_few_locals()")
                 w(f"del L[-{arg}:]")
         elif op == GLOAD:
-            name, value = st.pop()
-            if type(value) is not str:
-                w(f"if type({name}) is not str: raise not_string({name})")
+            name = self._global_name(st)
             w(f"{st.push_slot()} = G.get({name})")
         elif op == GSTORE:
             v, _ = st.pop()
-            name, value = st.pop()
-            if type(value) is not str:
-                w(f"if type({name}) is not str: raise not_string({name})")
+            name = self._global_name(st)
             w(f"G[{name}] = {v}")
         elif op == TGET:
             key, kval = st.pop()
@@ -509,6 +505,13 @@ class _Translator:
             w(f"return {v}")
         else:  # _leaders admits nothing else
             raise Untranslatable(f"instruction {op} at {i}")
+
+    def _global_name(self, st: _Stack) -> str:
+        """Pop a global's name, testing that it is a string unless it is a constant one."""
+        name, value = st.pop()
+        if type(value) is not str:
+            self.write(f"if type({name}) is not str: raise not_string({name})")
+        return name
 
     def _table_check(self, t: str, value: Any) -> bool:
         """Test that ``t`` is a table where that is not known; False if it never is."""

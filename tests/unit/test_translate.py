@@ -146,34 +146,17 @@ def test_swarm_exec_frames_are_left_on_errors_too():
         assert vm.swarmstack == []
 
 
+def calling_f(body: list[str], call: list[str] | None = None) -> str:
+    """Assembly whose top level defines ``f`` as ``body`` and runs ``call`` (by default
+    ``log(f())``)."""
+    call = call if call is not None else ["\tpushs 1", "\tgload", "\tpushnil", "\tpushs 0", "\tgload", "\tpushi 0",
+                                          "\tcallc", "\tpushi 1", "\tcallc"]
+    return "\n".join(["!2", "'f", "'log", "", "\tpushs 0", "\tpushcn @f", "\tgstore", "\tnop"] + call
+                     + ["\tdone", "", "@f"] + body) + "\n"
+
+
 # a function whose stack depth at @join depends on the path taken: the interpreter runs it
-PATH_DEPENDENT = """!2
-'f
-'log
-
-\tpushs 0
-\tpushcn @f
-\tgstore
-\tnop
-\tpushs 1
-\tgload
-\tpushnil
-\tpushs 0
-\tgload
-\tpushi 0
-\tcallc
-\tpushi 1
-\tcallc
-\tdone
-
-@f
-\tpushi 1
-\tpushi 0
-\tjumpz @join
-\tpushi 5
-@join
-\tret1
-"""
+PATH_DEPENDENT = calling_f(["\tpushi 1", "\tpushi 0", "\tjumpz @join", "\tpushi 5", "@join", "\tret1"])
 
 
 def test_code_the_translation_does_not_model_falls_back_to_the_interpreter():
@@ -233,36 +216,10 @@ def test_long_functions_with_loops_anywhere_agree():
     assert result[1] is None and len(result[0]) == 1
 
 
-RAW_CALLS = """!2
-'f
-'log
-
-\tpushs 0
-\tpushcn @f
-\tgstore
-\tnop
-\tpushs 1
-\tgload
-\tpushnil
-\tpushs 0
-\tgload
-\tpushi 0
-\tcalls
-\tpushi 1
-\tcallc
-\tpushnil
-\tpushs 0
-\tgload
-\tpushi 0
-\tcalls
-\tpushnil
-\tadd
-\tdone
-
-@f
-\tpushi 7
-\tret1
-"""
+# log(f()) with f called by calls, then f() + nil
+RAW_CALLS = calling_f(["\tpushi 7", "\tret1"],
+                      ["\tpushs 1", "\tgload", "\tpushnil", "\tpushs 0", "\tgload", "\tpushi 0", "\tcalls", "\tpushi 1",
+                       "\tcallc", "\tpushnil", "\tpushs 0", "\tgload", "\tpushi 0", "\tcalls", "\tpushnil", "\tadd"])
 
 
 @pytest.mark.parametrize("tier", [False, True])
@@ -294,8 +251,7 @@ def test_random_function_bodies_agree(body, at_a, at_b, last):
     body = list(body)
     body.insert(min(at_a, len(body)), "@a")
     body.insert(min(at_b, len(body)), "@b")
-    text = "\n".join(["!2", "'f", "'x", "", "\tpushs 0", "\tpushcn @f", "\tgstore", "\tnop", "\tpushnil", "\tpushs 0",
-                      "\tgload", "\tpushi 2", "\tpushf 2.5", "\tpushi 2", "\tcallc", "\tpop", "\tdone", "", "@f"]
-                     + body + [last])
+    text = calling_f(body + [last], ["\tpushnil", "\tpushs 0", "\tgload", "\tpushi 2", "\tpushf 2.5", "\tpushi 2",
+                                     "\tcallc", "\tpop"])
     program = Program.from_bo(assemble(read_basm(text, "body.basm")).to_bo())
     same_in_both_tiers(lambda vm: vm.load(program))
