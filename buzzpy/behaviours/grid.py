@@ -59,20 +59,20 @@ class OccupancyGrid:
         n = self.logodds.shape[0]
         ix = np.clip((px / self.cell_m).astype(np.int64), 0, n - 1)
         iy = np.clip((py / self.cell_m).astype(np.int64), 0, n - 1)
-        free_cells = np.zeros_like(self.changed)
-        free_cells[iy[along], ix[along]] = True
         hx = np.clip(((x + np.cos(angles[hit]) * dist[hit]) / self.cell_m).astype(np.int64), 0, n - 1)
         hy = np.clip(((y + np.sin(angles[hit]) * dist[hit]) / self.cell_m).astype(np.int64), 0, n - 1)
-        occ_cells = np.zeros_like(self.changed)
-        occ_cells[hy, hx] = True
-        free_cells &= ~occ_cells
-        lo = self.logodds.astype(np.int16)
-        lo[free_cells] += FREE_STEP
-        lo[occ_cells] += OCC_STEP
-        np.clip(lo, -CLAMP, CLAMP, out=lo)
-        new = lo.astype(np.int8)
-        self.changed |= new != self.logodds
-        self.logodds = new
+        # only the cells a ray touched change: work on their flat indices, not on the whole
+        # grid (600 x 600 cells for a 120 m arena)
+        # (a cell may come several times: each copy gets the same new value)
+        occupied = hy * n + hx
+        free = iy[along] * n + ix[along]
+        free = free[~np.isin(free, occupied)]  # a hit cell is not also freed
+        flat, changed = self.logodds.reshape(-1), self.changed.reshape(-1)
+        for cells, step in ((free, FREE_STEP), (occupied, OCC_STEP)):
+            old = flat[cells]
+            new = np.clip(old.astype(np.int16) + step, -CLAMP, CLAMP).astype(np.int8)
+            changed[cells[new != old]] = True
+            flat[cells] = new
 
     def delta(self) -> tuple[np.ndarray, np.ndarray]:
         """The cells changed since the last call (flat indices, values), for a map exchange."""

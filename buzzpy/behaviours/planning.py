@@ -46,7 +46,7 @@ def _search(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] |
     padded = np.ones((rows + 2, cols + 2), dtype=bool)
     padded[1:-1, 1:-1] = blocked
     w = cols + 2
-    block = padded.ravel().tolist()
+    block = padded.ravel().tobytes()  # 0/1 per cell: as fast to index as a list, and made at once
     extra = None
     if extra_cost is not None:
         ep = np.zeros((rows + 2, cols + 2))
@@ -92,7 +92,7 @@ def _search(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] |
                 if nc < dist[j]:
                     dist[j] = nc
                     push(heap, (nc + h(j), nc, j))
-    return np.array(dist).reshape(rows + 2, cols + 2)[1:-1, 1:-1]
+    return np.fromiter(dist, dtype=float, count=len(dist)).reshape(rows + 2, cols + 2)[1:-1, 1:-1]
 
 
 def cost_field(blocked: np.ndarray, start: tuple[int, int], extra_cost: np.ndarray | None = None,
