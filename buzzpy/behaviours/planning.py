@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from array import array
 
 import numpy as np
 
@@ -46,12 +47,12 @@ def _search(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] |
     padded = np.ones((rows + 2, cols + 2), dtype=bool)
     padded[1:-1, 1:-1] = blocked
     w = cols + 2
-    block = padded.ravel().tobytes()  # 0/1 per cell: as fast to index as a list, and made at once
+    block = padded.ravel().tolist()
     extra = None
     if extra_cost is not None:
         ep = np.zeros((rows + 2, cols + 2))
         ep[1:-1, 1:-1] = extra_cost
-        extra = ep.ravel().tolist()
+        extra = array("d", ep.ravel().tobytes())  # indexed like a list, made by one copy
     inf = math.inf
     dist = [inf] * len(block)
     s = (start[1] + 1) * w + start[0] + 1
