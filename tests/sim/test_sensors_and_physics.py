@@ -160,3 +160,23 @@ def test_set_wheels_and_gotoc_drive_the_body(tmp_path):
     heading = np.array([math.cos(start[0, 2]), math.sin(start[0, 2])])
     assert np.dot(moved, heading) == pytest.approx(0.45, abs=0.06)  # 9 steps of 0.5 m/s (the first is a reaction step)
     assert abs(math.remainder(world.poses[1, 2] - start[1, 2], 2 * math.pi)) > 0.5  # gotoc sideways: it turned
+
+
+def test_the_translated_tier_drives_the_robots_exactly_as_the_interpreter(tmp_path, monkeypatch):
+    """Scripts run translated by default; a mission must not move differently because of it."""
+    src = ("t = 0\nfunction step() { t = t + 1\n"
+           "  if (proximity[0].value > 0.2 or proximity[1].value > 0.2 or proximity[7].value > 0.2)\n"
+           "    set_wheels(-15.0, 15.0)\n  else set_wheels(30.0 - neighbors.count(), 24.0)\n"
+           "  neighbors.broadcast('state', {.id = id, .t = t}) }")
+
+    def final(interpret: bool):
+        monkeypatch.setenv("BUZZPY_INTERPRET", "1" if interpret else "0")
+        world = make_world(src, tmp_path, arena=ArenaSpec("urban", 30, seed=1), guides=2, workers=10, seed=1,
+                           placement="random")
+        for _ in range(150):
+            world.step()
+        return world.poses.copy(), world.traffic().bytes_sent, world.robots[0].robot.vm.instructions
+
+    interpreted, translated = final(True), final(False)
+    assert np.array_equal(interpreted[0], translated[0])
+    assert interpreted[1:] == translated[1:]  # bytes sent, instructions executed
