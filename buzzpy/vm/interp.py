@@ -29,8 +29,6 @@ BIT_NAMES = {BAND: "band", BOR: "bor", LSHIFT: "lshift", RSHIFT: "rshift"}
 
 _UNSEEN = object()
 
-MISSING_ARGS = ("not enough local symbols in stack (maybe you called a function with an "
-                "insufficient number of parameters?)")
 
 
 class Decoded:
@@ -146,7 +144,7 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                     stack[-1] = ops.compare_op(op, a, b)
             elif op == LLOAD:
                 if arg >= len(lsyms):
-                    raise BuzzRuntimeError("wrong number of local variables", MISSING_ARGS)
+                    raise BuzzRuntimeError("wrong number of local variables", ops.MISSING_ARGS)
                 stack.append(lsyms[arg])
             elif op == TGET_NAMED:
                 t = stack[-1]

@@ -13,6 +13,9 @@ from buzzpy.numeric import f32, i32, format_float
 from buzzpy.vm.codes import EQ, GT, LT, LTE, NEQ
 from buzzpy.vm.values import Closure, NativeClosure, Table, UserData, short_type_name, type_name
 
+# lload past the end of the locals: the reference's own wording
+MISSING_ARGS = ("not enough local symbols in stack (maybe you called a function with an "
+                "insufficient number of parameters?)")
 NEG_NAN = math.copysign(math.nan, -1.0)  # what x86 produces for 0/0, inf-inf, sqrt(-1)
 
 VERBS = {"add": "add", "sub": "subtract", "mul": "multiply", "div": "divide",

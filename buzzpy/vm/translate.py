@@ -39,8 +39,6 @@ from buzzpy.vm.values import Closure, NativeClosure, Table, type_name
 # frames in a list, so Buzz recursion is as deep as memory allows in both tiers).
 MAX_TRANSLATED_DEPTH = 120
 
-MISSING_ARGS = ("not enough local symbols in stack (maybe you called a function with an "
-                "insufficient number of parameters?)")
 
 _PUSHES = {PUSHNIL, PUSHF, PUSHI, PUSHS, PUSHCN, PUSHCC, PUSHL, LLOAD, PUSHT, PUSHS_RUNTIME}
 _BINARY = {ADD, SUB, MUL, DIV, MOD, POW, LAND, LOR, BAND, BOR, LSHIFT, RSHIFT, EQ, NEQ, GT, GTE, LT, LTE}
@@ -159,7 +157,7 @@ def _failed(vm, exc: BaseException, executed: int, lines: LineMap, line: int) ->
     elif isinstance(exc, RecursionError):
         error = BuzzRuntimeError("stack error", "call depth exceeded")
     elif index is not None and lines.kinds[index] == LLOAD:
-        error = BuzzRuntimeError("wrong number of local variables", MISSING_ARGS)
+        error = BuzzRuntimeError("wrong number of local variables", ops.MISSING_ARGS)
     else:
         error = BuzzRuntimeError("stack error", "empty stack")
     if error.offset is None:
