@@ -31,8 +31,9 @@ from buzzpy.vm.values import Closure, NativeClosure
 class Delivery(NamedTuple):
     """A packet heard this step, with where its sender was (ARGoS range-and-bearing units).
 
-    A named tuple: hosts make one per packet and receiver every step, and a tuple is
-    made four times faster than a frozen dataclass."""
+    A named tuple, so that a host may as well hand plain tuples in this field order: the
+    simulator does, as it makes one per packet and receiver every step (10,000 a step
+    in a packed swarm of 128)."""
 
     packet: bytes
     distance: float      # centimetres, as ARGoS reports it

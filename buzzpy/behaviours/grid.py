@@ -61,9 +61,9 @@ class OccupancyGrid:
         iy = np.clip((py / self.cell_m).astype(np.int64), 0, n - 1)
         hx = np.clip(((x + np.cos(angles[hit]) * dist[hit]) / self.cell_m).astype(np.int64), 0, n - 1)
         hy = np.clip(((y + np.sin(angles[hit]) * dist[hit]) / self.cell_m).astype(np.int64), 0, n - 1)
-        # only the cells a ray touched change: work on their flat indices, not on the whole
-        # grid (600 x 600 cells for a 120 m arena)
-        # (a cell may come several times: each copy gets the same new value)
+        # Only the cells a ray touched change: work on their flat indices, not on the whole
+        # grid (600 x 600 cells for a 120 m arena). A cell may come several times; each copy
+        # gets the same new value.
         occupied = hy * n + hx
         free = iy[along] * n + ix[along]
         free = free[~np.isin(free, occupied)]  # a hit cell is not also freed
