@@ -122,7 +122,7 @@ def test_recursion_deeper_than_the_translated_depth_is_interpreted():
 
 
 def test_an_endless_loop_in_a_translated_function_is_stopped():
-    vm = VM(output=lambda s: None, max_instructions=10_000)
+    vm = VM(output=lambda s: None, max_instructions=10_000, translate=True)
     vm.load_source("function step() { var i = 0  while (1) { i = i + 1 } }", "loop.bzz")
     vm.run_script()
     with pytest.raises(BuzzRuntimeError, match="instruction budget exceeded") as err:
@@ -162,7 +162,7 @@ PATH_DEPENDENT = calling_f(["\tpushi 1", "\tpushi 0", "\tjumpz @join", "\tpushi 
 def test_code_the_translation_does_not_model_falls_back_to_the_interpreter():
     program = assemble(read_basm(PATH_DEPENDENT, "path.basm"))
     lines: list[str] = []
-    vm = VM(output=lines.append)
+    vm = VM(output=lines.append, translate=True)
     vm.load(program)
     vm.run_script()
     assert lines == ["1"]
