@@ -71,7 +71,8 @@ _TABLE = _Kind("a table")          # made by pushT in this block: no type test n
 _BOOL = _Kind("the integer 0 or 1")  # a comparison's or logical operator's result
 
 
-def _literal(value: Any) -> bool:
+def _is_constant(value: Any) -> bool:
+    """Whether a stack entry's ``value`` is the constant itself (not a ``_Kind``)."""
     return not isinstance(value, _Kind)
 _FANOUT = 8  # blocks (or groups) per level of guards
 # Instructions that push a value made at run time, and the Python expression that makes it.
@@ -198,7 +199,7 @@ def _leaders(code: list, entry: int) -> set[int]:
                 leaders.add(i + 1)
             elif op == RET0 or op == RET1:
                 break
-            elif op in (NOP, DONE) or not (op in _PUSHES or op in _BINARY or op in _OTHER_OPS):
+            elif not (op in _PUSHES or op in _BINARY or op in _OTHER_OPS):  # done, nop, unknown
                 raise Untranslatable(f"instruction {op} at {i}")
             i += 1
     return leaders
@@ -339,7 +340,7 @@ def _is_literal(value: Any) -> bool:
 
 def _falsy(expr: str, value: Any) -> str:
     """A Python condition: Buzz's false (nil or the integer 0)."""
-    if _literal(value):
+    if _is_constant(value):
         return "True" if value is None or (type(value) is int and value == 0) else "False"
     if value is _BOOL:
         return f"not {expr}"
@@ -347,7 +348,7 @@ def _falsy(expr: str, value: Any) -> str:
 
 
 def _type_test(expr: str, value: Any, pytype: str) -> str:
-    if _literal(value):
+    if _is_constant(value):
         return "True" if type(value).__name__ == pytype else "False"
     if value is _BOOL:
         return "True" if pytype == "int" else "False"
@@ -360,6 +361,7 @@ class _Translator:
         self.offsets = offsets
         self.entry = entry
         self.blocks = _blocks(code, entry)
+        self.block_of = {i: (start, end) for start, end in self.blocks for i in range(start, end)}
         self.depths = _depths(code, self.blocks, entry)
         self.backward = any(code[e - 1][0] in _JUMPS and code[e - 1][1] <= s for s, e in self.blocks)
         self.write = _Writer()
@@ -413,14 +415,14 @@ class _Translator:
         stack = _Stack(self.depths[start])
         for i in range(start, end):
             w.instr = i
-            self._instruction(i, stack, end)
+            self._instruction(i, stack)
         if self.code[end - 1][0] not in (JUMP, RET0, RET1):  # falls through to the next block
             stack.store_all(w)
         if guarded:
             w.indent -= 1
 
     # ------------------------------------------------------------ one instruction
-    def _instruction(self, i: int, st: _Stack, end: int) -> None:
+    def _instruction(self, i: int, st: _Stack) -> None:
         op, arg = self.code[i]
         w = self.write
         if op in (PUSHI, PUSHF, PUSHS):
@@ -522,7 +524,7 @@ class _Translator:
         return False
 
     def _key_check(self, key: str, value: Any) -> None:
-        if not _literal(value):
+        if not _is_constant(value):
             self.write(f"if type({key}) is not str and type({key}) is not int and type({key}) is not float: "
                        f"check_key({key})")
         elif type(value) not in (str, int, float):
@@ -578,12 +580,12 @@ class _Translator:
         a, av = st.pop()
         out = st.push_slot(_BOOL)
         fast = _COMPARE[op].format(a=a, b=b)
-        known = av if _literal(av) else bv
-        if _literal(av) and _literal(bv) or known is None:
+        known = av if _is_constant(av) else bv
+        if _is_constant(av) and _is_constant(bv) or known is None:
             w(f"{out} = compare_op({op}, {a}, {b})")
             return
-        if _literal(known):
-            other = b if _literal(av) else a
+        if _is_constant(known):
+            other = b if _is_constant(av) else a
             kind = type(known).__name__
             w(f"if type({other}) is {kind}:")
         else:
@@ -648,13 +650,9 @@ def translate(code: list, offsets: list, entry: int) -> Callable[[Any, list], An
     translator = _Translator(code, offsets, entry)
     source = translator.source()
     where: list = [None] * (len(translator.write.lines) + 2)
-    ends = {}
-    for start, end in translator.blocks:
-        for i in range(start, end):
-            ends[i] = end
     for k, index in enumerate(translator.write.owner):
         if index is not None:
-            where[k + 2] = (index, ends[index] - index)  # line 1 is the def
+            where[k + 2] = (index, translator.block_of[index][1] - index)  # line 1 is the def
     lines = LineMap(where, [op for op, _ in code], offsets)
     namespace = dict(_HELPERS, LINES=lines, CONST=translator.constants, compare_op=ops.compare_op)
     exec(compile(source, f"<buzz function at {offsets[entry]}>", "exec"), namespace)
