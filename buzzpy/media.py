@@ -1,11 +1,13 @@
-"""Media: who hears whom, and from where (a plug-in point of the swarm harness).
+"""Media: who hears whom, and from where (part of the host contract).
 
 A medium takes each robot's packet of this step and returns, for every
 receiver, the deliveries that reach it later: ``Medium.transmit(step, packets)``
-and ``Medium.receive(step) -> {rid: [Delivery]}``. ``GraphMedium`` uses a fixed
-graph with robot positions (line, ring, grid, full, random geometric), an
-independent loss probability per packet and receiver, and a latency in whole
-steps. The simulator brings its own medium (range and line of sight).
+and ``Medium.receive(step) -> {rid: [Delivery]}``. Every host uses this one
+protocol: ``GraphMedium`` (the no-physics harness) uses a fixed graph with robot
+positions (line, ring, grid, full, random geometric), an independent loss
+probability per packet and receiver, and a latency in whole steps; the simulator's
+``sim.comms.RangeMedium`` uses range and line of sight in the arena; the hardware
+host's ``buzzpy.hal.zenoh_medium.ZenohMedium`` puts packets on the air.
 """
 from __future__ import annotations
 
@@ -21,9 +23,11 @@ TOPOLOGIES = ("line", "ring", "grid", "full", "random")
 
 
 class Medium(Protocol):
-    def transmit(self, step: int, packets: dict[int, bytes]) -> None: ...
+    def transmit(self, step: int, packets: dict[int, bytes]) -> None:
+        """This step's packet of each robot that sent one, by robot id."""
 
-    def receive(self, step: int) -> dict[int, list[Delivery]]: ...
+    def receive(self, step: int) -> dict[int, list[Delivery]]:
+        """What each robot hears at this step (robots that hear nothing may be left out)."""
 
 
 @dataclass

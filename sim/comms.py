@@ -3,11 +3,15 @@
 Every robot's packet of the last step reaches every robot within ``range_m``
 (optionally only with a clear line of sight, optionally lossy), together with
 the range and bearing that the receiver's range-and-bearing sensor measures.
+``RangeMedium`` is a ``buzzpy.media.Medium``: the world hands it each step's
+packets (``transmit``) and asks what each robot hears at the next (``receive``),
+where the robots are then.
 """
 from __future__ import annotations
 
 import math
 from itertools import repeat
+from typing import Callable
 
 import numpy as np
 
@@ -18,8 +22,11 @@ from buzzpy.sim.sensors import close_pairs, line_of_sight
 
 class RangeMedium:
     def __init__(self, arena: Arena, range_m: float = 10.0, loss: float = 0.0, line_of_sight: bool = False,
-                 rng: np.random.Generator | None = None):
+                 rng: np.random.Generator | None = None,
+                 where: Callable[[], tuple[np.ndarray, list[int]]] | None = None):
         self.arena = arena
+        self.where = where       # () -> (poses by robot index, robot ids), as they are now
+        self._sent: dict[int, bytes] = {}
         self.range_m = range_m
         self.loss = loss
         self.line_of_sight = line_of_sight
@@ -32,6 +39,15 @@ class RangeMedium:
             keep = line_of_sight(self.arena, poses[i, :2], poses[j, :2])
             i, j, d = i[keep], j[keep], d[keep]
         return i, j, d
+
+    def transmit(self, step: int, packets: dict[int, bytes]) -> None:
+        self._sent = packets
+
+    def receive(self, step: int) -> dict[int, list[Delivery]]:
+        """What each robot hears now of the packets transmitted at the last step, by robot id."""
+        poses, rids = self.where()
+        packets, self._sent = self._sent, {}
+        return dict(zip(rids, self.deliver(poses, packets, rids)))
 
     def deliver(self, poses: np.ndarray, packets: dict[int, bytes], rids: list[int]) -> list[list[Delivery]]:
         """The deliveries each robot (by index) receives, given last step's packets by robot id:

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-RADIUS_M = 0.0704       # Khepera IV base radius
-WHEELBASE_M = 0.1054    # distance between the wheels
+from buzzpy.devices import WHEELBASE_M  # noqa: F401 (the body's wheelbase, shared with the hardware host)
 
+RADIUS_M = 0.0704       # Khepera IV base radius
+
+# The names of buzzpy.devices.Devices' fields (range_bearing is the radio: every robot hears its neighbours).
 DEVICES = ("proximity", "ultrasound", "radiation", "beacon", "compass", "range_bearing", "positioning", "lidar")
 
 

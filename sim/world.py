@@ -13,12 +13,15 @@ from typing import Callable
 
 import numpy as np
 
+from buzzpy import publish
 from buzzpy.bytecode.program import Program
+from buzzpy.devices import Devices, DriveCommand
 from buzzpy.robot import Robot
-from buzzpy.sim import bindings, sensors
+from buzzpy.sim import sensors
 from buzzpy.sim.arena import Arena
 from buzzpy.sim.arenas import build
 from buzzpy.sim.comms import RangeMedium
+from buzzpy.sim.devices import sim_devices
 from buzzpy.sim.metrics import CoverageReporter, NeighbourReporter
 from buzzpy.sim.physics import Physics
 from buzzpy.sim.robots import KINDS, RADIUS_M, RobotKind
@@ -34,9 +37,13 @@ class SimRobot:
     rid: int
     kind: RobotKind
     robot: Robot
-    act: bindings.Actuators
+    devices: Devices
     index: int
     error_logged: bool = False
+
+    @property
+    def wheels(self) -> DriveCommand:
+        return self.devices.wheels
 
 
 @dataclass
@@ -101,12 +108,14 @@ class World:
         self.rng = np.random.default_rng(scenario.seed)
         self.physics = Physics(self.arena, RADIUS_M, scenario.substeps)
         self.medium = RangeMedium(self.arena, scenario.comm_range_m, scenario.comm_loss, scenario.line_of_sight,
-                                  np.random.default_rng(scenario.seed + 1))
+                                  np.random.default_rng(scenario.seed + 1), where=lambda: (self.poses, self.rids))
+        self.lidar_every = max(1, int(round(scenario.step_hz / scenario.lidar_hz)))
         self.decoder = PacketDecoder()
         self.log = log or (lambda t, rid, text: None)
         self.time_s = 0.0
         self.steps = 0
         self.robots: list[SimRobot] = []
+        self.previous_poses: np.ndarray | None = None   # before the last step's motion (odometry)
         kinds = [KINDS["guide"]] * scenario.guides + [KINDS["worker"]] * scenario.workers
         if scenario.placement == "random":
             spots = random_positions(self.arena, len(kinds), self.rng)
@@ -119,10 +128,11 @@ class World:
             self.physics.add_robot(x, y, yaw)
             self.robots.append(self._make_robot(index, kind, program, natives))
         self.poses = self.physics.poses()
+        self.rids = [r.rid for r in self.robots]
         self._carrying: dict[tuple[str, bool], tuple[np.ndarray, list[int]]] = {}
         # Buzz reads globals only by names compiled into the program, so a sensor whose
         # global the script never names need not be computed or published.
-        self.used = frozenset(name for name in bindings.SENSOR_GLOBALS if name in set(program.strings))
+        self.used = publish.used_globals(program.strings)
         self.packets: dict[int, bytes] = {}
         self._scans: np.ndarray | None = None
         self.coverage = CoverageReporter(self)
@@ -158,9 +168,9 @@ class World:
         output = lambda text, rid=rid: self.log(self.time_s, rid, text)  # noqa: E731
         robot = Robot(rid, program, output=output, budget=self.scenario.budget_bytes,
                       rng_seed=self.scenario.seed * 100_003 + rid, warning=output, decoder=self.decoder)
-        act = bindings.Actuators(self.scenario.max_speed_mps)
-        sim_robot = SimRobot(rid, kind, robot, act, index)
-        bindings.install(robot.vm, kind, act, self.scenario.params, output)
+        wheels = DriveCommand(self.scenario.max_speed_mps)
+        sim_robot = SimRobot(rid, kind, robot, sim_devices(self, index, kind, wheels), index)
+        publish.install(robot.vm, kind.name, wheels, self.scenario.params, output)
         if natives is not None:
             for name, fn in natives(self, sim_robot).items():
                 robot.vm.register(name, fn, raw=True)
@@ -176,26 +186,29 @@ class World:
     def step(self) -> None:
         self.start()
         dt = self.scenario.dt_s
-        motion = np.array([r.act.motion() for r in self.robots]) if self.robots else np.zeros((0, 2))
+        motion = np.array([r.wheels.motion() for r in self.robots]) if self.robots else np.zeros((0, 2))
         self.physics.drive(motion[:, 0], motion[:, 1], self.poses[:, 2])
         self.physics.advance(dt)
+        self.previous_poses = self.poses if self.steps else None
         self.poses = self.physics.poses()
         self.time_s += dt
         self.steps += 1
-        inboxes = self.medium.deliver(self.poses, self.packets, [r.rid for r in self.robots])
+        inboxes = self.medium.receive(self.steps)
         self.decoder.new_step()
         self._readings = self._sense()
         for hook in self.hooks:
             hook.before_control(self)
         packets: dict[int, bytes] = {}
-        for r, inbox, readings in zip(self.robots, inboxes, self._readings):
-            def publish(robot, r=r, readings=readings):
-                bindings.publish(robot.vm, r.kind, r.act, readings)
-            packet = r.robot.control_step(inbox, before_step=publish)
+        used = self.used
+        for r in self.robots:
+            def refresh(robot, devices=r.devices):
+                publish.publish(robot.vm, devices, used)
+            packet = r.robot.control_step(inboxes.get(r.rid, ()), before_step=refresh)
             self._note_error(r)
             if packet is not None:
                 packets[r.rid] = packet
-        self.packets = packets
+        self.packets = packets          # this step's packets, by robot id (what it sent)
+        self.medium.transmit(self.steps, packets)
         for reporter in self.reporters:
             reporter.record(self)
 
@@ -229,7 +242,7 @@ class World:
             close = near[2] <= spec.max_m + 3 * RADIUS_M
             pairs = (near[0][close], near[1][close])
             distances = sensors.rangers(self.arena, poses, spec, RADIUS_M, pairs, self.rng)
-            rows = bindings.ranger_rows(distances, spec.max_m, device == "proximity")
+            rows = ranger_rows(distances, spec.max_m, device == "proximity")
             for k in self._carriers(device)[1]:
                 out[k][device] = distances[k]
                 out[k][device + "_rows"] = rows[k]   # the same, as float32 lists for the Buzz tables
@@ -246,8 +259,7 @@ class World:
             fill("beacon", sensors.beacon(poses, self.arena.home, self.rng, noise_db=noise.get("beacon_db", 0.0)))
         lidar_robots = np.flatnonzero(wanted("lidar"))
         if len(lidar_robots):
-            every = max(1, int(round(self.scenario.step_hz / self.scenario.lidar_hz)))
-            if self._scans is None or self.steps % every == 0:
+            if self._scans is None or self.steps % self.lidar_every == 0:
                 self._scans = self._lidar(poses, lidar_robots, self.robots[int(lidar_robots[0])].kind)
             for row, k in enumerate(lidar_robots.tolist()):
                 out[k]["lidar"] = self._scans[1][row]
@@ -289,7 +301,7 @@ class World:
 
     # ------------------------------------------------------------ queries
     def all_stopped(self) -> bool:
-        return all(r.act.stopped or not r.robot.alive for r in self.robots)
+        return all(r.wheels.stopped or not r.robot.alive for r in self.robots)
 
     def traffic(self) -> TrafficCounters:
         total = TrafficCounters()
@@ -301,3 +313,15 @@ class World:
         for r in self.robots:
             r.robot.stop()
 
+
+def ranger_rows(distances: np.ndarray, window_m: float, proximity: bool) -> list[tuple[list, list | None]]:
+    """Every robot's ranger readings as float32 Python lists: (distances, values or None).
+
+    Converting the whole [N, R] array at once costs about as much as converting one
+    robot's row, and this runs every step."""
+    d32 = distances.astype(np.float32).tolist()
+    if not proximity:
+        return [(row, None) for row in d32]
+    # ARGoS-style value: 0 when nothing is near, rising to 1 at contact
+    values = np.minimum(np.maximum(1.0 - distances / window_m, 0.0), 1.0).astype(np.float32).tolist()
+    return list(zip(d32, values))

@@ -357,3 +357,18 @@ def _near_cost(field_: np.ndarray, x: int, y: int) -> float:
             if 0 <= nx < cols and 0 <= ny < rows:
                 best = min(best, field_[ny, nx])
     return best
+
+
+def trilaterate(samples: list[tuple[float, float, float]]) -> tuple[float, float] | None:
+    """The point whose distances to the sample positions best match the measured ones
+    (linear least squares), or None with too few or too collinear samples."""
+    if len(samples) < 3:
+        return None
+    pts = np.array(samples[-60:])
+    x0, y0, d0 = pts[0]
+    a = 2 * (pts[1:, :2] - pts[0, :2])
+    b = (pts[1:, 0] ** 2 - x0 ** 2) + (pts[1:, 1] ** 2 - y0 ** 2) - (pts[1:, 2] ** 2 - d0 ** 2)
+    if np.linalg.matrix_rank(a, tol=0.2) < 2:
+        return None
+    solution, *_ = np.linalg.lstsq(a, b, rcond=None)
+    return float(solution[0]), float(solution[1])
