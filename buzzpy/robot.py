@@ -45,8 +45,9 @@ class Robot:
     def __init__(self, rid: int, program: Program, output: Callable[[str], None] | None = None,
                  budget: int = DEFAULT_BUDGET, rng_seed: int | None = None,
                  natives: dict[str, Callable] | None = None, max_instructions: int | None = None,
-                 warning: Callable[[str], None] | None = None, decoder: PacketDecoder | None = None):
-        vm_args = dict(robot_id=rid, output=output, rng_seed=rng_seed, warning=warning)
+                 warning: Callable[[str], None] | None = None, decoder: PacketDecoder | None = None,
+                 max_memory: int | None = None):
+        vm_args = dict(robot_id=rid, output=output, rng_seed=rng_seed, warning=warning, max_memory=max_memory)
         if max_instructions:
             vm_args["max_instructions"] = max_instructions
         self.rid = rid
@@ -101,7 +102,9 @@ class Robot:
         if self.error is not None:
             return None
         swarm.tick_list_timer()
-        return build_packet(vm, self.rid, swarm.out, swarm.counters, self.budget)
+        packet = build_packet(vm, self.rid, swarm.out, swarm.counters, self.budget)
+        self._guard(vm.maintain)      # collect dead strings, hold the memory limit
+        return packet if self.error is None else None
 
     def stop(self) -> None:
         """Call ``destroy()`` if the script defines it."""

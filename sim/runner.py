@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from typing import Callable, Protocol
@@ -55,16 +56,41 @@ def _progress_printer(stream=sys.stderr, every_s: float = 2.0) -> Callable[[Worl
 def run_world(world: World, criteria: Criteria | None = None, progress: bool = False,
               wall_limit_s: float | None = None) -> tuple[Outcome, float]:
     """Step until the run ends; returns the outcome and the wall time it took.
-    ``wall_limit_s`` bounds the wall time (checked every simulated second), so one
-    pathological run cannot hold a sweep's worker forever."""
+    ``wall_limit_s`` bounds the wall time, so one pathological run cannot hold a sweep's
+    worker forever: checked after every step, and a watchdog interrupts the robots' VMs
+    if a single step runs past it (an endless loop in a script, say)."""
     scenario = world.scenario
     started = time.perf_counter()
     show = _progress_printer() if progress else None
     max_steps = int(round(scenario.time_limit_s * scenario.step_hz))
     outcome = None
-    check_every = max(1, int(scenario.step_hz))
+    watchdog = None
+    if wall_limit_s is not None:
+        watchdog = threading.Timer(wall_limit_s, _interrupt_all, (world, f"wall time limit ({wall_limit_s:g} s)"))
+        watchdog.daemon = True
+        watchdog.start()
+    try:
+        outcome = _run_steps(world, criteria, show, started, max_steps, wall_limit_s)
+    finally:
+        if watchdog is not None:
+            watchdog.cancel()
+    if show is not None:
+        sys.stderr.write("\n")
+    world.stop()
+    return outcome, time.perf_counter() - started
+
+
+def _interrupt_all(world: World, reason: str) -> None:
+    for r in world.robots:
+        r.robot.vm.interrupt(reason)
+
+
+def _run_steps(world: World, criteria, show, started: float, max_steps: int, wall_limit_s: float | None) -> Outcome:
+    outcome = None
     while outcome is None:
         world.step()
+        if wall_limit_s is not None and time.perf_counter() - started > wall_limit_s:
+            return Outcome("failure", f"wall time limit ({wall_limit_s:g} s)")
         if criteria is not None:
             outcome = criteria.check(world)
         if outcome is None and world.robots and all(not r.robot.alive for r in world.robots):
@@ -73,15 +99,9 @@ def run_world(world: World, criteria: Criteria | None = None, progress: bool = F
             outcome = Outcome("completed", "all robots stopped")
         if outcome is None and world.steps >= max_steps:
             outcome = Outcome("completed" if criteria is None else "failure", "time limit")
-        if (outcome is None and wall_limit_s is not None and world.steps % check_every == 0
-                and time.perf_counter() - started > wall_limit_s):
-            outcome = Outcome("failure", f"wall time limit ({wall_limit_s:g} s)")
         if show is not None:
             show(world, started)
-    if show is not None:
-        sys.stderr.write("\n")
-    world.stop()
-    return outcome, time.perf_counter() - started
+    return outcome
 
 
 def record(world: World, outcome: Outcome, wall_s: float, criteria: Criteria | None = None) -> dict:

@@ -27,12 +27,15 @@ from buzzpy.errors import BuzzRuntimeError, Span
 from buzzpy.bytecode.program import Program
 from buzzpy.numeric import f32, i32
 from buzzpy.vm.interp import Decoded, execute
+from buzzpy.vm.ops import python_error
 from buzzpy.vm.translate import MAX_TRANSLATED_DEPTH
 from buzzpy.vm.strings import StringTable
 from buzzpy.vm.values import Closure, NativeClosure, Table, UserData, to_text
 
 NativeFn = Callable[["VM", list], Any]
 DEFAULT_BUDGET = 100_000_000
+GC_MIN_STRINGS = 4096     # run-time strings before the first collection (then twice the survivors)
+MEASURE_EVERY = 50        # with a memory limit, host calls between two measurements of the heap
 
 
 def _print_line(text: str) -> None:
@@ -50,7 +53,7 @@ class VM:
                  max_instructions: int = DEFAULT_BUDGET, allow_io: bool = False,
                  libraries: Iterable[Callable[["VM"], None]] | None = None,
                  warning: Callable[[str], None] | None = None, rng_seed: int | None = None,
-                 translate: bool | None = None):
+                 translate: bool | None = None, max_memory: int | None = None):
         self.robot_id = robot_id
         self.output = output or _print_line
         self.warn = warning or _print_warning
@@ -71,6 +74,17 @@ class VM:
         self.done = False
         self.error: BuzzRuntimeError | None = None
         self.instructions = 0  # instructions executed so far (all calls)
+        # The budget is per host call (run_script, call, a step), shared by everything that
+        # call runs: nested Buzz calls and natives calling back into Buzz draw on the same one.
+        self.budget_end = 0    # the instruction count at which the current host call runs out
+        self.interrupted: str | None = None   # set by interrupt(): every check then fails
+        self._host_calls = 0   # host calls in progress (natives calling back nest them)
+        # Memory: unreachable run-time strings are collected between host calls (maintain());
+        # max_memory bounds the estimated heap in bytes (None: no limit).
+        self.max_memory = max_memory
+        self.heap_bytes = 0            # the estimate at the last collection
+        self._collect_at = GC_MIN_STRINGS
+        self._since_measured = 0
         self.extensions: dict[str, Any] = {}  # per-robot state of libraries (swarm, stigmergy, io)
         # Functions run translated to Python (buzzpy.vm.translate) unless turned off here or by
         # BUZZPY_INTERPRET=1 in the environment (to compare the two tiers, or to debug one).
@@ -129,12 +143,32 @@ class VM:
 
     # ------------------------------------------------------------ running
     def _execute(self, pc: int, lsyms: list) -> Any:
+        self._enter()
         try:
-            return execute(self, pc, lsyms, self.max_instructions)
+            return execute(self, pc, lsyms)
         except BuzzRuntimeError as err:
             self._attach_location(err)
             self.error = err
             raise
+        finally:
+            self._host_calls -= 1
+
+    def _enter(self) -> None:
+        """Start a host call's budget, unless this call is nested in one (a native's callback)."""
+        if self._host_calls == 0:
+            self.budget_end = -1 if self.interrupted is not None else self.instructions + self.max_instructions
+        self._host_calls += 1
+
+    def interrupt(self, reason: str = "interrupted by the host") -> None:
+        """Stop the running code at its next loop or call, with the error ``interrupted: REASON``;
+        later calls fail the same way until ``resume()``. Safe from another thread (a watchdog
+        timer, a signal handler): it only sets two attributes."""
+        self.interrupted = reason
+        self.budget_end = -1
+
+    def resume(self) -> None:
+        """Undo ``interrupt()``: the next host call gets a fresh budget."""
+        self.interrupted = None
 
     def _attach_location(self, err: BuzzRuntimeError) -> None:
         if err.span is None and err.offset is not None and self.program is not None:
@@ -158,17 +192,24 @@ class VM:
 
     def call_closure(self, closure: Closure | NativeClosure, args: list, swarm_id: int | None = None) -> Any:
         """Call a closure with Buzz values; natives use this to call back into Buzz."""
-        if swarm_id is None:
-            return self._invoke(closure, args)
-        self.swarmstack.append(swarm_id)
+        self._enter()
+        if swarm_id is not None:
+            self.swarmstack.append(swarm_id)
         try:
             return self._invoke(closure, args)
         finally:
-            self.swarmstack.pop()
+            if swarm_id is not None:
+                self.swarmstack.pop()
+            self._host_calls -= 1
 
     def _invoke(self, closure: Closure | NativeClosure, args: list) -> Any:
         if type(closure) is NativeClosure:
-            return closure.fn(self, closure.actrec + list(args))
+            try:
+                return closure.fn(self, closure.actrec + list(args))
+            except BuzzRuntimeError:
+                raise
+            except Exception as exc:     # a host bug in a native called directly by the host
+                raise python_error(exc) from exc
         if type(closure) is not Closure:
             from buzzpy.vm.values import type_name
             raise BuzzRuntimeError("type mismatch", f"expected closure, got {type_name(closure)}")
@@ -246,8 +287,39 @@ class VM:
 
     def new_string(self, s: str) -> str:
         """A string made at run time: registered so that it has an id, as in the reference."""
-        self.strings.id_of(s)
+        strings = self.strings
+        if s not in strings.ids:
+            strings.register(s, protect=False)
+            if self.max_memory is not None and self.heap_bytes + strings.new_bytes > self.max_memory:
+                raise BuzzRuntimeError("out of memory", f"more than {self.max_memory} bytes of strings and tables")
         return s
+
+    # ------------------------------------------------------------ memory
+    def maintain(self) -> None:
+        """What a host does between calls (a robot after each step): collect the run-time
+        strings nothing reaches once there are many, and hold the memory limit. Raises
+        ``BuzzRuntimeError("out of memory")`` if the VM holds more than ``max_memory``."""
+        if self._host_calls:
+            return      # Buzz code is running (a native's callback): its stacks are not roots
+        due = self.strings.unprotected() >= self._collect_at
+        if self.max_memory is not None:
+            self._since_measured += 1     # tables grow without new strings: measure now and then
+            due = (due or self._since_measured >= MEASURE_EVERY
+                   or self.heap_bytes + self.strings.new_bytes > self.max_memory)
+        if due:
+            self.collect_garbage()
+
+    def collect_garbage(self) -> int:
+        """Collect now; returns the number of strings removed."""
+        from buzzpy.vm.gc import trace
+        reachable, self.heap_bytes = trace(self)
+        self._since_measured = 0
+        removed = self.strings.collect(reachable)
+        self._collect_at = max(GC_MIN_STRINGS, 2 * self.strings.unprotected())
+        if self.max_memory is not None and self.heap_bytes > self.max_memory:
+            raise BuzzRuntimeError("out of memory", f"the VM holds about {self.heap_bytes} bytes, "
+                                   f"more than its limit of {self.max_memory}")
+        return removed
 
     def to_buzz(self, value: Any) -> Any:
         """Convert a Python value: bool/int -> int32, float -> float32, dict/list -> table."""

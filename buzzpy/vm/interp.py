@@ -19,7 +19,7 @@ from buzzpy.bytecode.opcodes import Op
 from buzzpy.bytecode.program import Program
 from buzzpy.vm import ops
 from buzzpy.vm.codes import *  # noqa: F401,F403 (the instruction numbers)
-from buzzpy.vm.translate import MAX_TRANSLATED_DEPTH, Untranslatable, run_callee, translate
+from buzzpy.vm.translate import MAX_TRANSLATED_DEPTH, Untranslatable, budget_error, run_callee, translate
 from buzzpy.vm.values import Closure, NativeClosure, Table, type_name
 
 
@@ -94,10 +94,12 @@ def fuse_pairs(code: list[tuple[int, object]]) -> list[tuple[int, object]]:
     return fused
 
 
-def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
+def execute(vm, pc: int, lsyms: list) -> Any:
     """Run from instruction ``pc`` with locals ``lsyms`` until this frame returns.
 
-    Returns the frame's return value (None for ``done`` at top level).
+    Returns the frame's return value (None for ``done`` at top level). The host call's
+    instruction budget (``vm.budget_end``) is checked on backward jumps and calls, where
+    every endless loop or recursion must pass, and bounds the loop itself.
     """
     dec = vm.decoded
     code = dec.code
@@ -108,6 +110,7 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
     stack: list = []
     executed = 0
     fused = 0  # fused instructions count twice
+    budget = max(vm.budget_end - vm.instructions, 0) + 1   # at least one: an error then has a position
     try:
         # The loop counter is the instruction count, for free. The branches are ordered by
         # how often the mission script executes each instruction.
@@ -181,6 +184,8 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                 else:
                     stack[-1] = ops.arith("add", a, b)
             elif op == JUMP:
+                if arg < pc and vm.instructions + executed + fused >= vm.budget_end:
+                    raise budget_error(vm)     # a loop: callees' counts are in vm.instructions
                 pc = arg
             elif op == CALLC or op == CALLS:
                 # calls is the reference's swarm call; here it is callc, since swarm.exec
@@ -197,6 +202,8 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
                     target = index_of.get(closure.addr)
                     if target is None:
                         raise BuzzRuntimeError("pc out of range")
+                    if vm.instructions + executed + fused >= vm.budget_end:
+                        raise budget_error(vm)
                     fn = vm.translated(target) if vm.call_depth < MAX_TRANSLATED_DEPTH else None
                     if fn is not None:
                         stack.append(run_callee(vm, fn, target, closure.actrec + args, dec.offsets[pc - 1]))
@@ -318,13 +325,16 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
             else:
                 raise BuzzRuntimeError("unknown instruction")
         else:
-            raise BuzzRuntimeError("instruction budget exceeded",
-                                   f"more than {budget} instructions in one call (an endless loop?)")
-    except IndexError:
-        error = (BuzzRuntimeError("pc out of range") if pc >= len(code)
-                 else BuzzRuntimeError("stack error", "empty stack"))
+            raise budget_error(vm)
+    except IndexError as exc:
+        if not ops.raised_here(exc):
+            error = ops.python_error(exc)       # from a native: the host's bug, not a Buzz stack error
+        elif pc >= len(code):
+            error = BuzzRuntimeError("pc out of range")
+        else:
+            error = BuzzRuntimeError("stack error", "empty stack")
         _fail(vm, error, pc, base, executed + fused)
-        raise error from None
+        raise error from error.__cause__
     except RecursionError:
         error = BuzzRuntimeError("stack error", "call depth exceeded")
         _fail(vm, error, pc, base, executed + fused)
@@ -332,6 +342,10 @@ def execute(vm, pc: int, lsyms: list, budget: int) -> Any:
     except BuzzRuntimeError as error:
         _fail(vm, error, pc, base, executed + fused)
         raise
+    except Exception as exc:    # a native's bug, or the host out of memory
+        error = ops.python_error(exc)
+        _fail(vm, error, pc, base, executed + fused)
+        raise error from exc
 
 
 def _fail(vm, error: BuzzRuntimeError, pc: int, base: int, executed: int) -> None:

@@ -22,6 +22,33 @@ VERBS = {"add": "add", "sub": "subtract", "mul": "multiply", "div": "divide",
          "mod": "take the modulo of", "pow": "raise to a power"}
 
 
+def python_error(exc: BaseException) -> BuzzRuntimeError:
+    """A Python exception that escaped a native (a host bug, or a host out of memory) as a
+    Buzz error: it then has the Buzz position of the call, and the robot stops cleanly.
+    The original stays attached as ``__cause__`` for the host's own debugging."""
+    if isinstance(exc, MemoryError):
+        error = BuzzRuntimeError("out of memory", "the host ran out of memory")
+    else:
+        error = BuzzRuntimeError("host error", f"{type(exc).__name__} in native '{_native_name(exc)}': {exc}")
+    error.__cause__ = exc
+    return error
+
+
+def _native_name(exc: BaseException) -> str:
+    """The host function the VM called when ``exc`` was raised (the frame after the VM's)."""
+    tb = exc.__traceback__
+    tb = tb.tb_next if tb is not None else None
+    while tb is not None and tb.tb_frame.f_code.co_name == "native" and tb.tb_next is not None:
+        tb = tb.tb_next      # past the wrapper that vm.register puts around plain functions
+    return tb.tb_frame.f_code.co_name.lstrip("_") if tb is not None else "?"
+
+
+def raised_here(exc: BaseException) -> bool:
+    """Whether ``exc`` was raised by the frame that caught it (the VM's own code), not by
+    a function that frame called."""
+    return exc.__traceback__ is None or exc.__traceback__.tb_next is None
+
+
 def _number(v: Any) -> bool:
     t = type(v)
     return t is int or t is float

@@ -98,9 +98,12 @@ def _not_closure(v: Any) -> BuzzRuntimeError:
     return BuzzRuntimeError("type mismatch", f"expected closure, got {type_name(v)}")
 
 
-def _budget_exceeded(budget: int) -> BuzzRuntimeError:
+def budget_error(vm) -> BuzzRuntimeError:
+    """The error that ends a host call out of budget, or one the host interrupted."""
+    if vm.interrupted is not None:
+        return BuzzRuntimeError("interrupted", vm.interrupted)
     return BuzzRuntimeError("instruction budget exceeded",
-                            f"more than {budget} instructions in one call (an endless loop?)")
+                            f"more than {vm.max_instructions} instructions in one call (an endless loop?)")
 
 
 def _too_few_locals() -> BuzzRuntimeError:
@@ -109,6 +112,8 @@ def _too_few_locals() -> BuzzRuntimeError:
 
 def call_buzz(vm, closure: Closure, args: list, site: int) -> Any:
     """A Buzz closure called from translated code: translated if it can be, else interpreted."""
+    if vm.instructions > vm.budget_end:     # the caller has added its count: recursion is bounded too
+        raise budget_error(vm)
     target = vm.decoded.index_of.get(closure.addr)
     if target is None:
         raise BuzzRuntimeError("pc out of range")
@@ -127,7 +132,7 @@ def run_callee(vm, fn: Callable | None, target: int, lsyms: list, site: int) -> 
             result = fn(vm, lsyms)
         else:
             from buzzpy.vm.interp import execute  # here: interp imports this module
-            result = execute(vm, target, lsyms, vm.max_instructions)
+            result = execute(vm, target, lsyms)
     except BuzzRuntimeError as error:
         error.traceback.append(site)
         raise
@@ -157,6 +162,8 @@ def _failed(vm, exc: BaseException, executed: int, lines: LineMap, line: int) ->
         error = exc
     elif isinstance(exc, RecursionError):
         error = BuzzRuntimeError("stack error", "call depth exceeded")
+    elif not (isinstance(exc, IndexError) and ops.raised_here(exc)):
+        error = ops.python_error(exc)     # raised by a native: the host's error, not Buzz's
     elif index is not None and lines.kinds[index] == LLOAD:
         error = BuzzRuntimeError("wrong number of local variables", ops.MISSING_ARGS)
     else:
@@ -170,7 +177,7 @@ def _failed(vm, exc: BaseException, executed: int, lines: LineMap, line: int) ->
 _HELPERS = {"Table": Table, "Closure": Closure, "NativeClosure": NativeClosure, "i32": i32,
             "arith": ops.arith, "unm": ops.unm, "bitwise": ops.bitwise, "expect_int": ops.expect_int,
             "check_key": ops.check_key, "not_table": _not_table, "not_string": _not_string,
-            "not_closure": _not_closure, "budget_exceeded": _budget_exceeded,
+            "not_closure": _not_closure, "budget_error": budget_error,
             "too_few_locals": _too_few_locals, "call_buzz": call_buzz, "failed": _failed,
             "BuzzRuntimeError": BuzzRuntimeError}
 
@@ -372,8 +379,6 @@ class _Translator:
         w("G = vm.globals")
         w("n = 0")
         w(f"nxt = {self.entry}")
-        if self.backward:
-            w("budget = vm.max_instructions")
         w("try:")
         w.indent += 1
         if self.backward:
@@ -382,8 +387,9 @@ class _Translator:
         self._blocks_in(self.blocks)
         w.indent = 1
         w.instr = None
-        w("except (BuzzRuntimeError, IndexError, RecursionError) as exc:")
-        w("raise failed(vm, exc, n, LINES, exc.__traceback__.tb_lineno) from None", 1)
+        w("except Exception as exc:")
+        w("error = failed(vm, exc, n, LINES, exc.__traceback__.tb_lineno)", 1)
+        w("raise error from error.__cause__", 1)   # a native's own exception stays attached
         return "def translated(vm, L):\n" + "\n".join(self.write.lines) + "\n"
 
     def _blocks_in(self, blocks: list[tuple[int, int]]) -> None:
@@ -609,6 +615,8 @@ class _Translator:
         w("if type(c) is NativeClosure:")
         w(f"{out} = c.fn(vm, c.actrec + {arglist})", 1)
         w("elif type(c) is Closure:")
+        w("vm.instructions += n", 1)   # counted before the call, so that the callee's budget sees it
+        w("n = 0", 1)
         w(f"{out} = call_buzz(vm, c, {arglist}, {self.offsets[i]})", 1)
         w("else:")
         w("raise not_closure(c)", 1)
@@ -639,7 +647,7 @@ class _Translator:
         w = self.write
         w(f"nxt = {target}")
         if back:
-            w("if n > budget: raise budget_exceeded(budget)")
+            w("if vm.instructions + n > vm.budget_end: raise budget_error(vm)")
             w("continue")
 
 
