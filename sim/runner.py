@@ -135,15 +135,12 @@ def run_metrics(world: World, window_s: float = 60.0) -> dict:
             "robot_cost": sum(r.kind.cost for r in world.robots)}
 
 
-MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow",
-                   "target_estimate")
-
-
 def mission_host_for(scenario: Scenario, program):
     """The cleanup mission's host when the scenario asks for it (or the script names its natives)."""
     wanted = scenario.mission
     if wanted is None:
-        wanted = any(name in program.strings for name in MISSION_NATIVES)
+        from buzzpy.behaviours.agent import uses_mission
+        wanted = uses_mission(program)
     if not wanted:
         return None
     from buzzpy.sim.mission import MissionHost, MissionParams

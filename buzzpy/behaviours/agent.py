@@ -30,6 +30,9 @@ from buzzpy.vm.native import expect_int, expect_number
 from buzzpy.vm.values import Table
 
 WORKER_DEVICES = ("proximity", "ultrasound", "radiation", "beacon", "compass", "odometry")
+# A script that names any of these is a mission script: its hosts give it an agent.
+MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow",
+                   "target_estimate")
 GUIDE_DEVICES = WORKER_DEVICES + ("positioning", "lidar")
 
 
@@ -64,6 +67,12 @@ class NoPeers:
 
     def goals(self, rid: int) -> list[tuple[float, float]]:
         return []
+
+
+def uses_mission(program) -> bool:
+    """Whether a program calls the mission's natives (their names are among its strings)."""
+    strings = set(program.strings)
+    return any(name in strings for name in MISSION_NATIVES)
 
 
 def neighbour_poses(vm) -> Table | None:

@@ -110,7 +110,7 @@ def run_harness(args) -> int:
     return 1 if harness.errors else 0
 
 
-def _parse_param(text: str):
+def parse_param(text: str):
     key, sep, raw = text.partition("=")
     if not sep or not key.isidentifier():
         raise ValueError(f"--param wants KEY=VALUE, not {text!r}")
@@ -139,7 +139,7 @@ def build_scenario(args):
         changes["seed"] = args.seed
         changes["arena_seed"] = args.seed
     if args.param:
-        changes["params"] = {**scenario.params, **dict(_parse_param(p) for p in args.param)}
+        changes["params"] = {**scenario.params, **dict(parse_param(p) for p in args.param)}
     scenario = scenario.with_changes(**changes)
     if not scenario.script:
         raise ValueError("which script? give it as 'buzzpy run X.bzz' or as script = ... in the scenario")
