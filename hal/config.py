@@ -10,6 +10,7 @@ range_m = 10.0            # neighbours farther than this are not heard
 max_speed_mps = 0.75
 
 [zenoh]                   # leave out for one machine over loopback
+seed = "tcp/127.0.0.1:17447"   # with no listen/connect: every robot connects here, the first listens
 listen = ["tcp/0.0.0.0:7447"]
 connect = ["tcp/192.168.1.10:7447"]
 multicast = false

@@ -36,14 +36,16 @@ MARGIN_BYTES = 64          # what an oversized packet may exceed the budget by b
 _HEAD = struct.Struct(">BBI")
 
 
+DEFAULT_SEED = "tcp/127.0.0.1:17447"
+
+
 def session_config(listen: Iterable[str] | None = None, connect: Iterable[str] | None = None,
-                   multicast: bool = False, gossip: bool = True, mode: str = "peer"):
+                   multicast: bool = False, gossip: bool = True, seed: str = DEFAULT_SEED, mode: str = "peer"):
     """A Zenoh config. With no endpoints: loopback only, no multicast. Every robot on the
-    machine connects to a seed port (and the first to start also listens on it); gossip
+    machine connects to a seed endpoint (and the first to start also listens on it); gossip
     then links every peer to every other, and a robot that leaves and comes back (or takes
-    the seed port over) is picked up again."""
+    the seed over) is picked up again."""
     import zenoh
-    seed = "tcp/127.0.0.1:17447"
     config = {"mode": mode,
               "listen": {"endpoints": list(listen) if listen is not None else [seed, "tcp/127.0.0.1:0"]},
               "connect": {"endpoints": list(connect) if connect is not None else [seed],
@@ -52,16 +54,16 @@ def session_config(listen: Iterable[str] | None = None, connect: Iterable[str] |
     return zenoh.Config.from_json5(json.dumps(config))
 
 
-def open_session(listen=None, connect=None, multicast: bool = False, gossip: bool = True):
+def open_session(listen=None, connect=None, multicast: bool = False, gossip: bool = True, seed: str = DEFAULT_SEED):
     """Open a session; with the default endpoints, fall back to a port of its own when
-    another robot already holds the seed port."""
+    another robot already holds the seed."""
     import zenoh
     try:
-        return zenoh.open(session_config(listen, connect, multicast, gossip))
+        return zenoh.open(session_config(listen, connect, multicast, gossip, seed))
     except Exception:   # noqa: BLE001 - zenoh raises its own error type when a port is taken
         if listen is not None:
             raise
-        return zenoh.open(session_config(["tcp/127.0.0.1:0"], connect, multicast, gossip))
+        return zenoh.open(session_config(["tcp/127.0.0.1:0"], connect, multicast, gossip, seed))
 
 
 def seal(swarm: str, sender: int, packet: bytes, key: bytes | None) -> bytes:

@@ -16,6 +16,7 @@ COMMANDS = {
     "sweep": ("buzzpy.cli.sweep_cmd", "run a grid of missions x seeds in parallel (Dask), saving Parquet rows"),
     "report": ("buzzpy.cli.report_cmd", "plots and a Markdown report from a sweep's results"),
     "robot": ("buzzpy.cli.robot_cmd", "run a script on a real robot over Zenoh and a serial base"),
+    "fake-base": ("buzzpy.cli.fake_base_cmd", "emulate a robot's serial base on a pseudo-terminal"),
 }
 
 
