@@ -77,29 +77,35 @@ class FakeBase:
         self.last_heard: float | None = None
         self.wheels = (0.0, 0.0)
         self.stopped = False
+        self.status = 0
         self.watchdog_stops = 0
         self.frames_sent = 0
         self._last_service: float | None = None
 
     # ------------------------------------------------------------ one tick
     def service(self, now: float | None = None) -> None:
+        """One tick: the host's commands to the model, the model moves, its readings back."""
         now = time.monotonic() if now is None else now
         dt = 0.0 if self._last_service is None else now - self._last_service
         self._last_service = now
+        self.model.drive(*self.receive(now))
+        odometry = self.model.advance(dt)
+        proximity, ultrasound = self.model.ranges()
+        self.send(frames.SensorFrame(tuple(proximity), tuple(ultrasound), odometry, self.status), now)
+
+    def receive(self, now: float) -> tuple[float, float]:
+        """Read the host's frames and apply the watchdog; the wheel speeds to drive now."""
         self._read(now)
         silent = now - (self.last_heard if self.last_heard is not None else self.started) > self.timeout_s
-        status = 0
+        self.status = 0
         if silent and self.wheels != (0.0, 0.0):
             self.watchdog_stops += 1
         if silent:
             self.wheels = (0.0, 0.0)
-            status |= frames.STATUS_WATCHDOG
+            self.status |= frames.STATUS_WATCHDOG
         if self.stopped:
-            status |= frames.STATUS_STOPPED
-        self.model.drive(*((0.0, 0.0) if self.stopped else self.wheels))
-        odometry = self.model.advance(dt)
-        proximity, ultrasound = self.model.ranges()
-        self.send(frames.SensorFrame(tuple(proximity), tuple(ultrasound), odometry, status), now)
+            self.status |= frames.STATUS_STOPPED
+        return (0.0, 0.0) if self.stopped else self.wheels
 
     def _read(self, now: float) -> None:
         try:

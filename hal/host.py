@@ -125,6 +125,7 @@ class RobotHost:
             self.agent.install(vm)
         self.names = publish.used_globals(program.strings)
         self.base_was_lost = False
+        self.waiting = False       # for the positioning system (robots that have positioning)
 
     # ------------------------------------------------------------ set-up
     def _devices(self):
@@ -176,6 +177,16 @@ class RobotHost:
             self.own_pose.advance()
             self.poses.publish(self.config.id, self.own_pose.pose())
         inbox = self.medium.receive(self.stats.steps).get(self.config.id, [])
+        if self.devices.positioning is not None and self.poses.pose_of(self.config.id) is None:
+            if not self.waiting:
+                self.waiting = True
+                self._log("waiting for the positioning system")
+            if self.base is not None:
+                self.base.send_wheels(0.0, 0.0)
+            return          # a robot that needs its position does not move without it
+        if self.waiting:
+            self.waiting = False
+            self._log("positioning received")
         if self.agent is not None and self.robot.alive:
             self.agent.sense()
         packet = self.robot.control_step(

@@ -117,10 +117,12 @@ class MissionHost:
     # ------------------------------------------------------------ every step
     def before_control(self, world) -> None:
         for r in world.robots:
-            self.agents[r.rid].sense()
+            agent = self.agents.get(r.rid)     # none when the robots run elsewhere (hardware in the loop)
+            if agent is not None:
+                agent.sense()
             if self.first_detection.time_s is None and r.devices.radiation.read()[0]:
                 self.first_detection = Detection(world.time_s, r.rid)
-        if world.steps % self.params.map_exchange_every == 0:
+        if self.channel is not None and world.steps % self.params.map_exchange_every == 0:
             self.channel.exchange_maps()
 
     # ------------------------------------------------------------ criteria

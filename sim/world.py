@@ -185,6 +185,15 @@ class World:
     # ------------------------------------------------------------ stepping
     def step(self) -> None:
         self.start()
+        self.advance()
+        inboxes = self.medium.receive(self.steps)
+        self.decoder.new_step()
+        self.perceive()
+        self.control(inboxes)
+        self.report()
+
+    def advance(self) -> None:
+        """Act and move: the wheel commands through the physics, one control period."""
         dt = self.scenario.dt_s
         motion = np.array([r.wheels.motion() for r in self.robots]) if self.robots else np.zeros((0, 2))
         self.physics.drive(motion[:, 0], motion[:, 1], self.poses[:, 2])
@@ -193,11 +202,15 @@ class World:
         self.poses = self.physics.poses()
         self.time_s += dt
         self.steps += 1
-        inboxes = self.medium.receive(self.steps)
-        self.decoder.new_step()
+
+    def perceive(self) -> None:
+        """Every robot's sensors, then the hooks that read them (the mission's agents)."""
         self._readings = self._sense()
         for hook in self.hooks:
             hook.before_control(self)
+
+    def control(self, inboxes: dict) -> None:
+        """Every robot's control step (its Buzz ``step()``), and its packet onto the medium."""
         packets: dict[int, bytes] = {}
         used = self.used
         for r in self.robots:
@@ -209,6 +222,8 @@ class World:
                 packets[r.rid] = packet
         self.packets = packets          # this step's packets, by robot id (what it sent)
         self.medium.transmit(self.steps, packets)
+
+    def report(self) -> None:
         for reporter in self.reporters:
             reporter.record(self)
 

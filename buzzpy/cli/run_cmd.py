@@ -37,6 +37,9 @@ def add_arguments(p) -> None:
     sim.add_argument("--no-render", action="store_true", help="do not draw the mission's picture")
     sim.add_argument("--video", metavar="GIF", help="write an animation of the run")
     sim.add_argument("--no-progress", action="store_true", help="do not show progress on long runs")
+    sim.add_argument("--hil", action="store_true", help="hardware in the loop: every robot as its own "
+                     "'buzzpy robot' process over Zenoh and a fake serial base, the simulator behind them "
+                     "(in real time)")
     harness = p.add_argument_group("swarm harness (no physics)")
     harness.add_argument("--robots", type=int, help="number of robots, ids 0..N-1")
     harness.add_argument("--topology", choices=["line", "ring", "grid", "full", "random"],
@@ -146,6 +149,21 @@ def build_scenario(args):
     return scenario
 
 
+def run_hil(args, scenario) -> int:
+    from buzzpy.hal.hil import HardwareInTheLoop
+    out = ByteWriter(sys.stdout)
+    hil = HardwareInTheLoop(scenario, swarm=f"hil{os.getpid()}")
+    out.line(f"hardware in the loop: {len(hil.world.robots)} robot processes, logs in {hil.workdir}")
+    out.flush()
+    result = hil.run()
+    out.line(f"outcome: {result.outcome.status} ({result.outcome.reason}) after {result.sim_time_s:.1f} s "
+             f"simulated, {result.wall_time_s:.1f} s wall")
+    for key, value in result.metrics.items():
+        out.line(f"{key}: {value}")
+    out.flush()
+    return 1 if result.outcome.status == "failure" else 0
+
+
 def run_simulation(args) -> int:
     from buzzpy.compiler.driver import compile_file
     from buzzpy.sim.runner import run_scenario
@@ -158,6 +176,8 @@ def run_simulation(args) -> int:
         return 2
     except BuzzError as err:
         return report(err)
+    if args.hil:
+        return run_hil(args, scenario)
     out = ByteWriter(sys.stdout)
 
     def log(t: float, rid: int, text: str) -> None:

@@ -151,3 +151,34 @@ def test_a_robot_runs_a_precompiled_script_without_lark_numpy_or_pymunk(tmp_path
     done = subprocess.run([sys.executable, "-c", blocker], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "robot 5: 5 steps" in done.stdout and "imported: []" in done.stdout
+
+
+def test_sigterm_runs_destroy_stops_the_wheels_and_closes(tmp_path):
+    from buzzpy.hal.fake_base import FakeBase
+    script = tmp_path / "drive.bzz"
+    script.write_text("function step() { set_wheels(30.0, 30.0) }\nfunction destroy() { log('bye') }\n")
+    config = tmp_path / "r.toml"
+    config.write_text(f'swarm = "term{os.getpid()}"\n[zenoh]\nseed = "tcp/127.0.0.1:{free_port()}"\n')
+    base = FakeBase(timeout_s=5.0)
+    proc = subprocess.Popen([sys.executable, "-m", "buzzpy.cli.main", "robot", str(script), "--id", "4",
+                             "--config", str(config), "--pose", "0,0,0", "--base", base.port],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 30
+        while base.wheels != (30.0, 30.0) and time.monotonic() < deadline:
+            base.service()
+            time.sleep(0.02)
+        assert base.wheels == (30.0, 30.0), "the robot never drove"
+        proc.send_signal(signal.SIGTERM)
+        while proc.poll() is None and time.monotonic() < deadline:
+            base.service()
+            time.sleep(0.02)
+        base.service()
+        out = output(proc)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        base.close()
+    assert proc.returncode == 0, out
+    assert "robot 4: bye" in out
+    assert base.stopped and base.wheels == (0.0, 0.0)       # a STOP, not the watchdog (5 s)
