@@ -15,6 +15,7 @@ listen = ["tcp/0.0.0.0:7447"]
 connect = ["tcp/192.168.1.10:7447"]
 multicast = false
 gossip = true
+extra = { "transport/link/tls/root_ca_certificate" = "ca.pem" }   # any other Zenoh setting
 
 [security]
 key = "a shared secret"   # or key_file = "swarm.key": packets are signed and checked
@@ -44,6 +45,13 @@ from __future__ import annotations
 
 import tomllib
 from dataclasses import dataclass, field, fields, replace
+
+
+TABLE_KEYS = {"zenoh": {"listen", "connect", "multicast", "gossip", "seed", "extra"},
+              "security": {"key", "key_file", "accepted_ids"},
+              "base": {"port", "baudrate", "timeout_s"},
+              "neighbours": {"source", "pose", "start"},
+              "mission": {"n_guides", "n_workers", "n_targets", "home", "arena_size_m", "seed"}}
 
 
 class ConfigError(ValueError):
@@ -86,6 +94,10 @@ class RobotConfig:
 
     def checked(self) -> "RobotConfig":
         problems = []
+        for table, allowed in TABLE_KEYS.items():
+            unknown = set(getattr(self, table)) - allowed
+            if unknown:
+                problems.append(f"unknown [{table}] settings: {', '.join(sorted(unknown))}")
         if self.kind not in ("worker", "guide"):
             problems.append(f"kind must be worker or guide, not {self.kind!r}")
         if self.rate_hz <= 0:

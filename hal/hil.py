@@ -67,7 +67,7 @@ class HardwareInTheLoop:
         self.mission = MissionHost(MissionParams(workers_needed=int(scenario.params.get("workers_needed", 10))))
         self.mission.attach(self.world)                  # senses what the criteria need, no agents
         self.bases = [FakeBase(timeout_s=0.5) for _ in self.world.robots]
-        self.session = open_session(seed=seed_endpoint)
+        self.session = open_session({"seed": seed_endpoint})
         self._pubs: dict[str, object] = {}
         self.procs: dict[int, subprocess.Popen] = {}
         self.workdir = tempfile.mkdtemp(prefix="buzzpy-hil-")

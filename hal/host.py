@@ -26,7 +26,7 @@ from buzzpy.hal.config import RobotConfig
 from buzzpy.hal.neighbours import Detections, PublishedPoses
 from buzzpy.hal.serial_base import BaseOdometry, BaseRangers, SerialBase
 from buzzpy.hal.zenoh_devices import FeedBeacon, FeedCompass, FeedLidar, FeedRadiation, SensorFeed, TopicPositioning
-from buzzpy.hal.zenoh_medium import DEFAULT_SEED, ZenohMedium, open_session
+from buzzpy.hal.zenoh_medium import ZenohMedium, open_session
 
 
 class HostClock:
@@ -98,10 +98,8 @@ class RobotHost:
         self.stats = HostStats()
         self.running = True
         rid = config.id
-        zc = config.zenoh
         self._own_session = session is None
-        self.session = session or open_session(zc.get("listen"), zc.get("connect"), zc.get("multicast", False),
-                                               zc.get("gossip", True), zc.get("seed", DEFAULT_SEED))
+        self.session = session or open_session(config.zenoh)
         nb = config.neighbours
         self.poses = PublishedPoses(self.session, config.swarm, config.range_m)
         source = (Detections(self.session, config.swarm, rid, config.range_m)

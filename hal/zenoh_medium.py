@@ -40,30 +40,39 @@ DEFAULT_SEED = "tcp/127.0.0.1:17447"
 
 
 def session_config(listen: Iterable[str] | None = None, connect: Iterable[str] | None = None,
-                   multicast: bool = False, gossip: bool = True, seed: str = DEFAULT_SEED, mode: str = "peer"):
+                   multicast: bool = False, gossip: bool = True, seed: str = DEFAULT_SEED,
+                   extra: dict | None = None, mode: str = "peer"):
     """A Zenoh config. With no endpoints: loopback only, no multicast. Every robot on the
     machine connects to a seed endpoint (and the first to start also listens on it); gossip
     then links every peer to every other, and a robot that leaves and comes back (or takes
-    the seed over) is picked up again."""
+    the seed over) is picked up again. ``extra`` sets any other Zenoh setting by its path
+    (``{"transport/link/tls/root_ca_certificate": "ca.pem"}``: TLS, see the README)."""
     import zenoh
     config = {"mode": mode,
               "listen": {"endpoints": list(listen) if listen is not None else [seed, "tcp/127.0.0.1:0"]},
               "connect": {"endpoints": list(connect) if connect is not None else [seed],
                           "retry": {"period_init_ms": 200, "period_max_ms": 1000, "period_increase_factor": 2}},
               "scouting": {"multicast": {"enabled": multicast}, "gossip": {"enabled": gossip}}}
-    return zenoh.Config.from_json5(json.dumps(config))
+    made = zenoh.Config.from_json5(json.dumps(config))
+    for path, value in (extra or {}).items():
+        made.insert_json5(path, json.dumps(value))
+    return made
 
 
-def open_session(listen=None, connect=None, multicast: bool = False, gossip: bool = True, seed: str = DEFAULT_SEED):
-    """Open a session; with the default endpoints, fall back to a port of its own when
-    another robot already holds the seed."""
+def open_session(zenoh_settings: dict | None = None):
+    """Open a session from a robot's ``[zenoh]`` settings (listen, connect, multicast, gossip,
+    seed, extra); with the default endpoints, fall back to a port of its own when another
+    robot already holds the seed."""
     import zenoh
+    z = dict(zenoh_settings or {})
+    args = dict(listen=z.get("listen"), connect=z.get("connect"), multicast=z.get("multicast", False),
+                gossip=z.get("gossip", True), seed=z.get("seed", DEFAULT_SEED), extra=z.get("extra"))
     try:
-        return zenoh.open(session_config(listen, connect, multicast, gossip, seed))
+        return zenoh.open(session_config(**args))
     except Exception:   # noqa: BLE001 - zenoh raises its own error type when a port is taken
-        if listen is not None:
+        if args["listen"] is not None:
             raise
-        return zenoh.open(session_config(["tcp/127.0.0.1:0"], connect, multicast, gossip, seed))
+        return zenoh.open(session_config(**{**args, "listen": ["tcp/127.0.0.1:0"]}))
 
 
 def seal(swarm: str, sender: int, packet: bytes, key: bytes | None) -> bytes:

@@ -72,3 +72,44 @@ def test_envelopes_signed_forged_oversized_rejected_and_mismatched():
     open_swarm = Envelopes("s")
     assert open_swarm.open(seal("s", 3, packet, None)) == (3, packet)
     assert open_swarm.open(seal("s", 3, packet, key)) == (3, packet)            # readable without the key
+
+
+def test_a_robot_config_refuses_what_it_does_not_know(tmp_path):
+    import pytest
+    from buzzpy.hal.config import ConfigError, RobotConfig
+    path = tmp_path / "r.toml"
+    path.write_text('id = 2\nkind = "guide"\n[zenoh]\nlisten = ["tcp/127.0.0.1:0"]\n[security]\nkey = "k"\n'
+                    'accepted_ids = [1, 2]\n')
+    config = RobotConfig.load(str(path), swarm="lab")
+    assert (config.id, config.kind, config.swarm, config.key(), config.accepted_ids()) == (2, "guide", "lab", b"k", {1, 2})
+    path.write_text('[zenoh]\nlisten_on = ["x"]\n')
+    with pytest.raises(ConfigError, match=r"unknown \[zenoh\] settings: listen_on"):
+        RobotConfig.load(str(path))
+    path.write_text('kind = "drone"\nrate = 3\n')
+    with pytest.raises(ConfigError, match="unknown settings: rate"):
+        RobotConfig.load(str(path))
+    with pytest.raises(ConfigError, match="kind must be worker or guide"):
+        RobotConfig.load(None, kind="drone")
+
+
+def test_detections_from_a_tag_detector_give_range_and_bearing():
+    import msgpack
+    import pytest
+    zenoh = pytest.importorskip("zenoh")
+    from buzzpy.hal.neighbours import Detections
+    session = zenoh.open(zenoh.Config.from_json5(
+        '{mode: "peer", listen: {endpoints: []}, connect: {endpoints: []}, scouting: {multicast: {enabled: false}}}'))
+    try:
+        source = Detections(session, "tags", 4, range_m=3.0)
+        session.put("buzz/tags/detections/4", msgpack.packb({1: [1.5, 0.25], 2: [5.0, 1.0]}))
+        session.put("buzz/tags/detections/4", b"\xc1")
+        import time
+        time.sleep(0.2)
+        source.update()
+        assert source.geometry(4, 1) == (150.0, 0.25)
+        assert source.geometry(4, 2) is None          # farther than the range limit
+        assert source.geometry(4, 3) is None          # never seen
+        assert source.malformed == 1
+        source.close()
+    finally:
+        session.close()
