@@ -2,7 +2,7 @@
 
 Rays march over the arena's occupancy grid from the robot's body surface; other
 robots block rays too (exact ray-circle intersection). Readings are distances in
-metres (``math.inf`` for nothing in range) before any noise; ``bindings`` turns
+metres (``math.inf`` for nothing in range) before any noise; ``buzzpy.publish`` turns
 them into the Buzz tables a script sees.
 """
 from __future__ import annotations
