@@ -69,11 +69,22 @@ class BuzzRuntimeError(BuzzError):
         self.detail = detail
         self.span: Span | None = None
         self.offset: int | None = None
-        self.traceback: list[Span | None] = []
+        self.traceback: list[int | None] = []    # offsets: the failing one, then each call site out
+        self.stack: list[Span | None] = []       # the same as positions, outermost first (innermost last)
 
     @property
     def message(self) -> str:
         return f"{self.kind}: {self.detail}" if self.detail else self.kind
+
+    def one_line(self) -> str:
+        """'FILE:LINE:COL: message (called from A > B)', for log lines."""
+        head = f"{self.span}: {self.message}" if self.span else self.message
+        calls = [str(span) if span else "?" for span in self.stack[:-1]]
+        return head + (f" (called from {' > '.join(calls)})" if calls else "")
+
+    def called_from(self) -> list[str]:
+        """The call sites that led to the error, outermost first: 'called from FILE:LINE:COL'."""
+        return [f"called from {span}" if span else "called from (no debug information)" for span in self.stack[:-1]]
 
 
 class PacketError(BuzzError):

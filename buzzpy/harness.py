@@ -45,9 +45,8 @@ class SwarmHarness:
     def _note_error(self, robot: Robot) -> None:
         if robot.error is not None and not any(r == robot.rid for _, r, _ in self.errors):
             err = robot.error
-            where = f"{err.span}: " if err.span else ""
-            self.errors.append((self.step_count, robot.rid, f"{where}{err.message}"))
-            self._log(self.step_count, robot.rid, f"error: {where}{err.message}")
+            self.errors.append((self.step_count, robot.rid, err.one_line()))
+            self._log(self.step_count, robot.rid, f"error: {err.one_line()}")
 
     def step(self) -> None:
         self.step_count += 1

@@ -202,7 +202,7 @@ class RobotHost:
         err = self.robot.error
         if err is not None and not getattr(self, "_error_logged", False):
             self._error_logged = True
-            self._log(f"error: {err.span}: {err.message}" if err.span else f"error: {err.message}")
+            self._log(f"error: {err.one_line()}")
 
     def run(self, steps: int | None = None) -> HostStats:
         """Run at the control rate until ``steps`` steps, a signal or ``stop_soon()``."""

@@ -180,7 +180,7 @@ class World:
         if r.robot.error is not None and not r.error_logged:
             r.error_logged = True
             err = r.robot.error
-            self.log(self.time_s, r.rid, f"error: {err.span}: {err.message}" if err.span else f"error: {err.message}")
+            self.log(self.time_s, r.rid, f"error: {err.one_line()}")
 
     # ------------------------------------------------------------ stepping
     def step(self) -> None:

@@ -44,7 +44,10 @@ def execute_file(path: str, stdout, stderr, robot_id: int = 1, max_instructions:
         vm.run_script()
     except BuzzRuntimeError as err:
         out.flush()
-        stderr.write(f"{name}: execution terminated abnormally at {describe_error(vm, err)}\n\n")
+        stderr.write(f"{name}: execution terminated abnormally at {describe_error(vm, err)}\n")
+        for line in err.called_from():
+            stderr.write(f"  {line}\n")
+        stderr.write("\n")
         return 1
     except BuzzError as err:
         out.flush()

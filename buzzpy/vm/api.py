@@ -27,6 +27,7 @@ from buzzpy.errors import BuzzRuntimeError, Span
 from buzzpy.bytecode.program import Program
 from buzzpy.numeric import f32, i32
 from buzzpy.vm.interp import Decoded, execute
+from buzzpy.vm.codes import CALLC, CALLS
 from buzzpy.vm.ops import python_error
 from buzzpy.vm.translate import MAX_TRANSLATED_DEPTH
 from buzzpy.vm.strings import StringTable
@@ -36,6 +37,25 @@ NativeFn = Callable[["VM", list], Any]
 DEFAULT_BUDGET = 100_000_000
 GC_MIN_STRINGS = 4096     # run-time strings before the first collection (then twice the survivors)
 MEASURE_EVERY = 50        # with a memory limit, host calls between two measurements of the heap
+
+
+class Session:
+    """Programs loaded one after another into one VM (``VM.extend``), each at a base offset
+    past the end of the ones before: what the VM needs of a program, for all of them."""
+
+    def __init__(self, first: Program):
+        self.parts: list[tuple[Program, int]] = [(first, 0)]
+        self.strings: list[str] = list(first.strings)
+        self.debug: dict = dict(first.debug)
+        self._end = first.code_base + len(first.code)
+
+    def add(self, program: Program) -> int:
+        base = self._end
+        self.parts.append((program, base))
+        self.strings += [s for s in program.strings if s not in self.strings]
+        self.debug.update({off + base: span for off, span in program.debug.items()})
+        self._end = base + program.code_base + len(program.code)
+        return base
 
 
 def _print_line(text: str) -> None:
@@ -90,6 +110,7 @@ class VM:
         # BUZZPY_INTERPRET=1 in the environment (to compare the two tiers, or to debug one).
         self.translate = (os.environ.get("BUZZPY_INTERPRET", "") in ("", "0")) if translate is None else translate
         self.call_depth = 0  # translated calls in progress (deeper ones are interpreted)
+        self.debugger = None   # set by a debugger with breakpoints (the BREAK instruction calls it)
 
     # ------------------------------------------------------------ loading
     def load(self, program: Program) -> None:
@@ -113,12 +134,36 @@ class VM:
         for install in libraries:
             install(self)
 
-    def _after_nop(self) -> int:
+    def _after_nop(self, start: int = 0) -> int:
         from buzzpy.bytecode.opcodes import Op
-        for i, (op, _) in enumerate(self.decoded.code):
-            if op == Op.NOP:
+        code = self.decoded.code
+        for i in range(start, len(code)):
+            if code[i][0] == Op.NOP:
                 return i + 1
-        return len(self.decoded.code)
+        return len(code)
+
+    def extend(self, program: Program) -> None:
+        """Add a program to the loaded one and run it (its functions, then its top-level
+        code), keeping every global and every closure made so far: what a REPL does with
+        each entry. The parts keep their own address ranges, so closures stay valid."""
+        if self.decoded is None:
+            raise RuntimeError("extend() needs a loaded program")
+        session = self.program
+        if not isinstance(session, Session):
+            session = Session(self.program)
+        base = session.add(program)
+        self.program = session
+        for s in program.strings:
+            self.strings.register(s)
+        self.decoded = Decoded(session, session.parts)
+        start = self.decoded.index_of[base + program.code_base]
+        self.in_prelude = True
+        try:
+            self._execute(start, self.top_locals)
+        finally:
+            self.in_prelude = False
+        self.done = False
+        self._execute(self._after_nop(start), self.top_locals)
 
     def load_bytecode(self, bo: bytes, bdb: bytes | None = None) -> None:
         debug = Program.read_bdb(bdb) if bdb else {}
@@ -173,6 +218,21 @@ class VM:
     def _attach_location(self, err: BuzzRuntimeError) -> None:
         if err.span is None and err.offset is not None and self.program is not None:
             err.span = self.program.debug.get(err.offset)
+            self._name_the_callee(err)
+        err.stack = [self.location(off) for off in reversed(err.traceback)]
+
+    def _name_the_callee(self, err: BuzzRuntimeError) -> None:
+        """'print' is not defined, rather than: expected closure, got nil."""
+        if err.kind != "type mismatch" or not (err.detail or "").startswith("expected closure"):
+            return
+        from buzzpy.vm.debug import describe_failed_call
+        index = self.decoded.index_of.get(err.offset)
+        if index is None or self.decoded.raw[index][0] not in (CALLC, CALLS):
+            return
+        better = describe_failed_call(self.decoded.raw, index, err.detail.rsplit(" ", 1)[-1])
+        if better is not None:
+            err.kind, err.detail = better.kind, better.detail
+            err.args = (better.message,)
 
     def run_script(self) -> None:
         """Run the top-level code to its end (``done``)."""

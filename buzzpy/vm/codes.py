@@ -19,3 +19,5 @@ PUSHS_RUNTIME = 100
 # jump to it still works, and the fused one steps over it.
 GLOAD_NAMED = 101
 TGET_NAMED = 102
+# A debugger's breakpoint in front of the instruction it holds (``vm/debug.py``).
+BREAK = 103

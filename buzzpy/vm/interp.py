@@ -45,22 +45,30 @@ class Decoded:
             program._decoded = decoded
         return decoded
 
-    def __init__(self, program: Program):
-        instrs = decode(program)
+    def __init__(self, program, parts: list[tuple[Program, int]] | None = None):
+        """Decode ``program``; or, for a session that grows (the REPL), the ``parts``: programs
+        each placed at a base offset of its own, so that the closures of earlier parts keep
+        their addresses when a part is added."""
         self.program = program
+        instrs = []
+        for part, base in parts or [(program, 0)]:
+            nstrings = len(part.strings)
+            for off, op, arg in decode(part):
+                if op in (Op.JUMP, Op.JUMPZ, Op.JUMPNZ, Op.PUSHCN, Op.PUSHL):
+                    arg += base
+                elif op == Op.PUSHS:
+                    if 0 <= arg < nstrings:
+                        arg = part.strings[arg]
+                    else:
+                        op = PUSHS_RUNTIME
+                instrs.append((off + base, op, arg))
         self.offsets = [off for off, _, _ in instrs]
         self.index_of = {off: i for i, off in enumerate(self.offsets)}
         end = len(instrs)
-        nstrings = len(program.strings)
         code = []
         for _, op, arg in instrs:
             if op in (Op.JUMP, Op.JUMPZ, Op.JUMPNZ):
                 arg = self.index_of.get(arg, end)  # a bad target fails when taken: pc out of range
-            elif op == Op.PUSHS:
-                if 0 <= arg < nstrings:
-                    arg = program.strings[arg]
-                else:
-                    op = PUSHS_RUNTIME
             code.append((int(op), arg))
         self.raw = code
         self.code = fuse_pairs(code)
@@ -322,6 +330,31 @@ def execute(vm, pc: int, lsyms: list) -> Any:
                     return None
             elif op == PUSHS_RUNTIME:
                 stack.append(vm.strings.string_of(arg))
+            elif op == BREAK:
+                vm.debugger.hit(vm, pc - 1, stack, lsyms)   # may pause this thread
+                op, arg = arg                              # then the instruction it stood in for
+                if op == GLOAD_NAMED:
+                    stack.append(gsyms.get(arg))
+                    pc += 1
+                    fused += 1
+                elif op == LLOAD:
+                    if arg >= len(lsyms):
+                        raise BuzzRuntimeError("wrong number of local variables", ops.MISSING_ARGS)
+                    stack.append(lsyms[arg])
+                elif op == PUSHNIL:
+                    stack.append(None)
+                elif op == PUSHT:
+                    stack.append(Table())
+                elif op == PUSHL:
+                    stack.append(Closure(arg, lsyms[:]))
+                elif op == PUSHCN:
+                    stack.append(Closure(arg, [None]))
+                elif op == PUSHCC:
+                    stack.append(vm.native_closure(arg))
+                elif op == JUMP:
+                    pc = arg
+                else:   # pushs, pushi, pushf
+                    stack.append(arg)
             else:
                 raise BuzzRuntimeError("unknown instruction")
         else:

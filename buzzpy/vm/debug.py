@@ -1,0 +1,130 @@
+"""Looking inside a VM: call stacks, what a failed call tried to call, breakpoints.
+
+Everything here is off the hot path: it runs after an error, or when a debugger has set a
+breakpoint (then the robots run in the interpreter, whose BREAK instruction calls back).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from buzzpy.errors import BuzzRuntimeError, Span
+from buzzpy.vm.codes import *  # noqa: F401,F403 (the instruction numbers)
+
+_PUSH_ONE = {PUSHNIL, PUSHF, PUSHI, PUSHS, PUSHCN, PUSHCC, PUSHL, LLOAD, PUSHT, PUSHS_RUNTIME}
+_BINARY = {ADD, SUB, MUL, DIV, MOD, POW, LAND, LOR, BAND, BOR, LSHIFT, RSHIFT, EQ, NEQ, GT, GTE, LT, LTE}
+# (values popped, values pushed) of the instructions whose effect does not depend on an argument
+_EFFECT = {**{op: (0, 1) for op in _PUSH_ONE}, **{op: (2, 1) for op in _BINARY},
+           UNM: (1, 1), LNOT: (1, 1), BNOT: (1, 1), GLOAD: (1, 1), GSTORE: (2, 0), TPUT: (3, 0),
+           TGET: (2, 1), LSTORE: (1, 0), LREMOVE: (0, 0), POP: (1, 0), JUMPZ: (1, 0), JUMPNZ: (1, 0), NOP: (0, 0)}
+
+
+def producer(raw: list, index: int, depth: int) -> int | None:
+    """The instruction that pushed the value ``depth`` places below the top of the stack
+    just before instruction ``index`` (0 = the top), walking back through straight code."""
+    j = index - 1
+    while j >= 0:
+        op, arg = raw[j]
+        if op in (CALLC, CALLS):
+            argc = raw[j - 1][1] if j and raw[j - 1][0] == PUSHI else None
+            if argc is None:
+                return None
+            pops, pushes = argc + 3, 1
+        elif op in _EFFECT:
+            pops, pushes = _EFFECT[op]
+        else:
+            return None          # a jump, return or dup: the walk cannot tell
+        if depth < pushes:
+            return j
+        depth += pops - pushes
+        j -= 1
+    return None
+
+
+def describe_failed_call(raw: list, index: int, got: str) -> BuzzRuntimeError | None:
+    """A clearer error for a call of something that is not a function (of type ``got``):
+    what was called, by name."""
+    argc = raw[index - 1][1] if index and raw[index - 1][0] == PUSHI else None
+    if argc is None:
+        return None
+    j = producer(raw, index, argc + 1)
+    if j is None or j == 0 or raw[j - 1][0] != PUSHS:
+        return None
+    op, name = raw[j][0], raw[j - 1][1]
+    if not isinstance(name, str):
+        return None
+    if op == GLOAD:
+        if got == "nil":
+            return BuzzRuntimeError("name error", f"'{name}' is not defined")
+        return BuzzRuntimeError("type mismatch", f"'{name}' is {_a(got)}, not a function")
+    if op == TGET:
+        if got == "nil":
+            return BuzzRuntimeError("name error", f"field '{name}' is not defined")
+        return BuzzRuntimeError("type mismatch", f"field '{name}' is {_a(got)}, not a function")
+    return None
+
+
+def _a(noun: str) -> str:
+    return ("an " if noun[0] in "aeiou" else "a ") + noun
+
+
+
+# ---------------------------------------------------------------- breakpoints
+@dataclass
+class Frame:
+    """One Buzz frame of a paused robot: where it is, and its locals (slot 0 is self)."""
+
+    where: Span | None
+    locals: list
+
+
+class Breakpoints:
+    """Breakpoints on source lines, for every VM running one decoded program.
+
+    Setting one replaces the first instruction of that line with ``BREAK`` (in the shared
+    decoded code; translation is then off for the VMs, see ``VM.debugger``); the
+    interpreter calls ``hit`` and then runs the original instruction."""
+
+    def __init__(self, on_hit: Callable[[Any, int, list, list], None]):
+        self.on_hit = on_hit
+        self.lines: dict[tuple[str, int], int] = {}    # (file, line) -> instruction index
+
+    def add(self, decoded, debug: dict, file: str, line: int) -> int:
+        """Break at FILE:LINE; returns the instruction index (ValueError when no code is there)."""
+        candidates = sorted(decoded.index_of[off] for off, span in debug.items()
+                            if span and span.line == line and _same_file(span.file, file) and off in decoded.index_of)
+        for index in candidates:
+            op, arg = decoded.code[index]
+            if op in BREAKABLE:
+                decoded.code[index] = (BREAK, (op, arg))
+                self.lines[(file, line)] = index
+                return index
+            if op == BREAK:
+                return index
+        raise ValueError(f"no code at {file}:{line}")
+
+    def clear(self, decoded) -> None:
+        for index in self.lines.values():
+            op, arg = decoded.code[index]
+            if op == BREAK:
+                decoded.code[index] = arg
+        self.lines.clear()
+
+
+def _same_file(a: str, b: str) -> bool:
+    import os
+    return a == b or os.path.basename(a) == os.path.basename(b)
+
+
+# What BREAK can stand in front of: the instructions a statement's line starts with.
+BREAKABLE = {PUSHNIL, PUSHS, PUSHI, PUSHF, LLOAD, GLOAD_NAMED, PUSHT, PUSHCN, PUSHCC, PUSHL, JUMP}
+
+
+def frames_of(vm, pc: int, lsyms: list) -> list[Frame]:
+    """The paused VM's Buzz call stack, outermost first: each frame saved in ``vm.frames``
+    is a caller paused at its call (the instruction before its return address) with its
+    locals, and the current frame is at instruction ``pc``."""
+    offsets = vm.decoded.offsets
+    places = [(ret_pc - 1, caller_locals) for ret_pc, _, caller_locals in vm.frames] + [(pc, lsyms)]
+    return [Frame(vm.location(offsets[at]) if 0 <= at < len(offsets) else None, list(locals_))
+            for at, locals_ in places]
