@@ -15,6 +15,7 @@ COMMANDS = {
     "run": ("buzzpy.cli.run_cmd", "run a script on a swarm of robots"),
     "sweep": ("buzzpy.cli.sweep_cmd", "run a grid of missions x seeds in parallel (Dask), saving Parquet rows"),
     "report": ("buzzpy.cli.report_cmd", "plots and a Markdown report from a sweep's results"),
+    "repl": ("buzzpy.cli.repl_cmd", "a Buzz prompt, alone or attached to a running swarm (debugger)"),
     "robot": ("buzzpy.cli.robot_cmd", "run a script on a real robot over Zenoh and a serial base"),
     "fake-base": ("buzzpy.cli.fake_base_cmd", "emulate a robot's serial base on a pseudo-terminal"),
 }
