@@ -59,6 +59,8 @@ class Robot:
             self.vm.register(name, fn)
         self.error: BuzzRuntimeError | None = None
         self.steps = 0
+        self.last_heard: list = []            # the last step's deliveries and packet (for debuggers)
+        self.last_sent: bytes | None = None
 
     @property
     def swarm(self) -> SwarmState:
@@ -89,6 +91,7 @@ class Robot:
         if self.error is not None:
             return None
         self.steps += 1
+        self.last_heard = deliveries
         vm = self.vm
         swarm = self.swarm
         messages, neighbours = self._receive(deliveries, swarm.counters)
@@ -104,7 +107,8 @@ class Robot:
         swarm.tick_list_timer()
         packet = build_packet(vm, self.rid, swarm.out, swarm.counters, self.budget)
         self._guard(vm.maintain)      # collect dead strings, hold the memory limit
-        return packet if self.error is None else None
+        self.last_sent = packet if self.error is None else None
+        return self.last_sent
 
     def stop(self) -> None:
         """Call ``destroy()`` if the script defines it."""

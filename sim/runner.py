@@ -147,18 +147,25 @@ def mission_host_for(scenario: Scenario, program):
     return MissionHost(MissionParams(workers_needed=int(scenario.params.get("workers_needed", 10))))
 
 
+def build_world(scenario: Scenario, program, log=None) -> tuple[World, "Criteria | None"]:
+    """The world of a scenario, with the mission attached when it is one (its host is
+    then also the criteria)."""
+    host = mission_host_for(scenario, program)
+    world = World(scenario, program, log=log, natives=host.natives if host else None)
+    if host is not None:
+        host.attach(world)
+    world.reporters[0].every = _trajectory_every(scenario)
+    return world, host
+
+
 def run_scenario(scenario: Scenario, program=None, log=None, criteria: Criteria | None = None,
                  progress: bool = False, render: str | None = None, video: str | None = None,
                  wall_limit_s: float | None = None) -> dict:
     """Run one scenario and return its record; optionally draw it and animate it."""
     from buzzpy.compiler.driver import compile_file
     program = program or compile_file(scenario.script)
-    host = mission_host_for(scenario, program)
-    world = World(scenario, program, log=log, natives=host.natives if host else None)
-    if host is not None:
-        host.attach(world)
-        criteria = criteria or host
-    world.reporters[0].every = _trajectory_every(scenario)
+    world, host = build_world(scenario, program, log)
+    criteria = criteria or host
     frames = None
     if video:
         from buzzpy.sim.view import FrameRecorder

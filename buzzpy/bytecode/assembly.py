@@ -38,6 +38,7 @@ class Assembly:
     strings: list[str] = field(default_factory=list)
     items: list[Label | Instr] = field(default_factory=list)
     name: str = "<assembly>"
+    local_names: dict[str, list[str]] = field(default_factory=dict)   # function label -> slot names
 
     def emit(self, mnemonic: str, arg: str | int | float | None = None, span: Span | None = None) -> Instr:
         instr = Instr(NUMBER_OF[mnemonic], arg, span)
@@ -100,4 +101,5 @@ def assemble(asm: Assembly) -> Program:
         if has_arg(item.op):
             code += _encode_arg(item, labels, asm.name).to_bytes(4, "little")
         offset += size_of(item.op)
-    return Program(list(asm.strings), bytes(code), debug)
+    names = {labels[label]: slots for label, slots in asm.local_names.items() if label in labels}
+    return Program(list(asm.strings), bytes(code), debug, names)

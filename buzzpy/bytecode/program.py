@@ -24,6 +24,9 @@ class Program:
     strings: list[str]
     code: bytes
     debug: dict[int, Span] = field(default_factory=dict)
+    # Names of each function's local slots, by the function's entry offset: known when the
+    # program was compiled here (not kept in .bo or .bdb files); debuggers show them.
+    local_names: dict[int, list[str]] = field(default_factory=dict, compare=False, repr=False)
 
     def __getstate__(self) -> dict:
         # VMs attach their decoded form (with translated functions) to the program they run;

@@ -37,6 +37,8 @@ def add_arguments(p) -> None:
     sim.add_argument("--no-render", action="store_true", help="do not draw the mission's picture")
     sim.add_argument("--video", metavar="GIF", help="write an animation of the run")
     sim.add_argument("--no-progress", action="store_true", help="do not show progress on long runs")
+    sim.add_argument("--debug", dest="debugger", action="store_true",
+                     help="open the swarm debugger on the simulated swarm, before its first step")
     sim.add_argument("--hil", action="store_true", help="hardware in the loop: every robot as its own "
                      "'buzzpy robot' process over Zenoh and a fake serial base, the simulator behind them "
                      "(in real time)")
@@ -149,6 +151,16 @@ def build_scenario(args):
     return scenario
 
 
+def run_debugger(scenario, program) -> int:
+    from buzzpy.repl.swarm import world_debugger
+    from buzzpy.repl.terminal import run as run_terminal
+    from buzzpy.sim.runner import build_world
+    world, _ = build_world(scenario, program, log=lambda t, rid, text: print(f"[{t:.1f} s] robot {rid}: {text}"))
+    console = world_debugger(world)
+    return run_terminal(console, banner=f"buzzpy swarm debugger: {len(world.robots)} simulated robots, "
+                                        "before step 1. :help for commands")
+
+
 def run_hil(args, scenario) -> int:
     from buzzpy.hal.hil import HardwareInTheLoop
     out = ByteWriter(sys.stdout)
@@ -178,6 +190,8 @@ def run_simulation(args) -> int:
         return report(err)
     if args.hil:
         return run_hil(args, scenario)
+    if args.debugger:
+        return run_debugger(scenario, program)
     out = ByteWriter(sys.stdout)
 
     def log(t: float, rid: int, text: str) -> None:

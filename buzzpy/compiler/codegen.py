@@ -35,15 +35,19 @@ class Scope:
     slots: dict[str, int]
     size: int
     own: set[str] = field(default_factory=set)
+    names: list = field(default_factory=list)   # the function's slot names (shared by its block scopes)
 
     def clone(self) -> "Scope":
-        return Scope(dict(self.slots), self.size)
+        return Scope(dict(self.slots), self.size, names=self.names)
 
     def declare(self, name: str) -> int:
         slot = self.size
         self.slots[name] = slot
         self.own.add(name)
         self.size += 1
+        while len(self.names) <= slot:
+            self.names.append("")
+        self.names[slot] = name if not self.names[slot] else f"{self.names[slot]}/{name}"
         return slot
 
 
@@ -64,6 +68,7 @@ class CodeGen:
         self.scopes: list[Scope] = []  # empty = top level (the reference's global table only)
         self.chunk: Chunk | None = None
         self.source_lines = source_lines or {}
+        self.local_names: dict[str, list[str]] = {}   # function label -> its slot names
 
     # ------------------------------------------------------------- helpers
     def error(self, message: str, span: Span) -> CompileError:
@@ -119,7 +124,7 @@ class CodeGen:
         return self.layout()
 
     def layout(self) -> Assembly:
-        asm = Assembly(strings=list(self.strings))
+        asm = Assembly(strings=list(self.strings), local_names=self.local_names)
         for name, label, span in self.prelude:
             asm.emit("pushs", self.string_ids[name])
             asm.emit("pushcn", self.label_name(label))
@@ -195,6 +200,7 @@ class CodeGen:
             self.emit("lremove", scope.size - first_body_slot, end_span)
         self.emit("ret0", None, end_span)
         self.chunk, self.scopes = saved_chunk, saved_scopes
+        self.local_names[self.label_name(label)] = scope.names
 
     def block(self, b: ast.Block) -> None:
         """A braced body opens a scope; its locals are removed at its end."""
@@ -333,6 +339,7 @@ class CodeGen:
         if self.scopes:
             scope = self.scopes[-1].clone()
             scope.slots["self"] = 0
+            scope.names = list(scope.names)      # the lambda's own (its captured slots come first)
         else:
             scope = Scope({"self": 0}, 1)
         scope.own = set()

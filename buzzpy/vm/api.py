@@ -293,6 +293,18 @@ class VM:
         """The Python translation of the function at instruction ``entry``, None to interpret it."""
         return self.decoded.translated(entry) if self.translate else None
 
+    def local_names(self, frame) -> list[str]:
+        """The names of a paused frame's local slots, where the program was compiled here."""
+        program = self.program
+        parts = program.parts if isinstance(program, Session) else [(program, 0)]
+        at = frame.offset
+        best, names = -1, []
+        for part, base in parts:
+            for entry, slots in part.local_names.items():
+                if best < entry + base <= at:
+                    best, names = entry + base, slots
+        return list(names)
+
     def has_function(self, name: str) -> bool:
         return isinstance(self.globals.get(name), (Closure, NativeClosure))
 

@@ -76,6 +76,7 @@ class Frame:
 
     where: Span | None
     locals: list
+    offset: int = -1     # the bytecode offset it is at
 
 
 class Breakpoints:
@@ -126,5 +127,5 @@ def frames_of(vm, pc: int, lsyms: list) -> list[Frame]:
     locals, and the current frame is at instruction ``pc``."""
     offsets = vm.decoded.offsets
     places = [(ret_pc - 1, caller_locals) for ret_pc, _, caller_locals in vm.frames] + [(pc, lsyms)]
-    return [Frame(vm.location(offsets[at]) if 0 <= at < len(offsets) else None, list(locals_))
-            for at, locals_ in places]
+    return [Frame(vm.location(offsets[at]), list(locals_), offsets[at]) if 0 <= at < len(offsets)
+            else Frame(None, list(locals_)) for at, locals_ in places]
