@@ -53,7 +53,7 @@ class SwarmTarget:
     def builtin_names(self) -> frozenset[str]:
         vm = self.vm()
         natives = {n for n, v in vm.globals.items() if isinstance(v, NativeClosure)} if vm else set()
-        return _builtins() | natives | {"id", "robot_type"}
+        return _builtins() | natives | {"id", "robot_type", "debug"}
 
     def prompt_label(self) -> str:
         return f"robot {self.current} @ step {self.step_count()}"
@@ -336,6 +336,8 @@ def harness_debugger(script: str, n: int, topology: str = "line", seed: int = 0,
 
 def world_debugger(world, output: Callable[[str], None] = print) -> Console:
     """A console on a simulated world, before its first step."""
+    from buzzpy.publish import SENSOR_GLOBALS
+    world.require(SENSOR_GLOBALS)    # every sensor global the robot has, for the prompt to read
     robots = {r.rid: r.robot for r in world.robots}
     target = SwarmTarget(lambda: robots, world.step, lambda: world.steps)
     world.start()

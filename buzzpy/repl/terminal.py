@@ -8,6 +8,7 @@ each entry's output follows on its own lines, so a session can be scripted and t
 from __future__ import annotations
 
 import os
+import re
 import sys
 
 from buzzpy.repl.console import Console, needs_more
@@ -82,7 +83,8 @@ def _prompt_toolkit(console):
 
     class BuzzCompleter(Completer):
         def get_completions(self, document, complete_event):
-            word = document.get_word_before_cursor(WORD=True)
+            match = re.search(r":?[A-Za-z_][A-Za-z0-9_.]*$", document.text_before_cursor)
+            word = match.group(0) if match else ""
             if word.startswith(":"):
                 for name in console.commands:
                     if (":" + name).startswith(word):
