@@ -97,6 +97,11 @@ class Console:
         self.count += 1
         name = f"<repl {self.count}>"
         self.texts[name] = text.splitlines()
+        frame = getattr(self.target, "paused_frame", lambda: None)()
+        if frame is not None:
+            shown = self._evaluate_in_frame(text, name, *frame)
+            if shown is not None:
+                return shown
         try:
             program, show = self._compile(text, name)
         except CompileError as err:
@@ -116,6 +121,26 @@ class Console:
         if show == "value" or (show == "call" and value is not None):
             return (to_text(value)).splitlines() or [""]
         return []
+
+    def _evaluate_in_frame(self, text: str, name: str, names: list[str], values: list) -> list[str] | None:
+        """An expression at a breakpoint, with the stopped frame's locals by name (read-only
+        copies); None when the entry is not an expression (it then runs as usual)."""
+        params = [n if n.isidentifier() and n != "self" else f"_{k}" for k, n in enumerate(names)][1:]
+        try:
+            program = compile_source(f"function {RESULT}({', '.join(params)}) {{ return (\n{text}\n) }}\n", name)
+        except CompileError:
+            return None
+        program.debug = {off: _up(s, name) for off, s in program.debug.items()}
+        vm = self.target.vm()
+        try:
+            vm.extend(program)
+            value = vm.call(RESULT, *values[1:len(params) + 1])
+        except BuzzRuntimeError as err:
+            return self.runtime_error(err)
+        finally:
+            vm.globals.pop(RESULT, None)
+            self.target.after_entry()
+        return to_text(value).splitlines() or [""]
 
     def _compile(self, text: str, name: str):
         """(program, what to show): statements as they are; an expression (or a lone call) as

@@ -43,6 +43,7 @@ class SwarmTarget:
         self.robots, self.advance, self.step_count = robots, advance, step_count
         self.current = min(robots()) if robots() else 0
         self.paused_vm = None
+        self.paused_frame_of: Callable | None = None   # set by the debugger
 
     def vm(self):
         if self.paused_vm is not None and self.paused_vm.robot_id == self.current:
@@ -60,6 +61,13 @@ class SwarmTarget:
 
     def after_entry(self) -> None:
         pass
+
+    def paused_frame(self) -> tuple[list[str], list] | None:
+        """(local names, local values) of the frame a robot is stopped in, when it is the
+        current robot."""
+        if self.paused_frame_of is None or self.paused_vm is None or self.paused_vm.robot_id != self.current:
+            return None
+        return self.paused_frame_of()
 
     def reset(self) -> None:
         raise ValueError("a swarm cannot be reset from here: leave and start it again")
@@ -203,6 +211,14 @@ class Debugger:
         self.target.current = rid
         return []
 
+    def paused_locals(self) -> tuple[list[str], list] | None:
+        if self.paused_at is None:
+            return None
+        vm, frames = self.paused_at
+        frame = frames[-1]
+        names = vm.local_names(frame)
+        return names + [f"local{i}" for i in range(len(names), len(frame.locals))], frame.locals
+
     def stack(self, arg: str) -> list[str]:
         if self.paused_at is None:
             return ["no robot is stopped"]
@@ -316,6 +332,7 @@ def attach(target: SwarmTarget, output: Callable[[str], None] = print) -> Consol
         robot.vm.translate_default = robot.vm.translate
     console = Console(target, debugger.commands(), SWARM_HELP)
     console.debugger = debugger
+    target.paused_frame_of = debugger.paused_locals
     # an entry extends a robot's VM with code of its own: breakpoints go into that copy too
     target.after_entry = lambda: debugger._arm() if debugger.breakpoints or debugger.traced is not None else None
     return console

@@ -66,14 +66,14 @@ def test_a_swarm_session_steps_switches_robot_breaks_and_inspects(tmp_path):
     script.write_text(SWARM)
     out = repl(["--robots", "3", str(script)],
                ":step 2\ncount\n:robot 2\n:step 2\n:stig\ns.get('k')\n:watch count * 10\n:step\n:unwatch\n"
-               ":msgs 1\n:break swarm.bzz:9\n:step\n:stack\n:continue\n:clear\n:continue\n:robot 9\n:quit\n",
+               ":msgs 1\n:break swarm.bzz:9\n:step\n:stack\nn + doubled\n:continue\n:clear\n:continue\n:robot 9\n:quit\n",
                tmp_path)
     assert out.startswith("2\n")
     assert "'k' = 7  (timestamp 1, robot 0)" in out and "\n7\n" in out   # the stigmergy reached robot 2
     assert "[step 5] robot 1: count * 10 = 50" in out
     assert "robot 1, step 5: heard 2 packets" in out and "broadcast topic='c', value=5" in out
     assert "robot 0 stopped at " in out and "swarm.bzz:9:10 (breakpoint), in step 6" in out
-    assert "swarm.bzz:9:10: self = [nil], n = 6, doubled = 12" in out
+    assert "swarm.bzz:9:10: self = [nil], n = 6, doubled = 12\n18\n" in out      # locals by name
     assert "robot 1 stopped at " in out                                # every robot stops there
     assert "no robot 9" in out
 
