@@ -7,6 +7,7 @@ losses and every robot's ``math.rng`` are seeded from it.
 """
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 from buzzpy.bytecode.program import Program
@@ -21,8 +22,15 @@ LogSink = Callable[[int, int, str], None]  # (step, robot id, text)
 class SwarmHarness:
     def __init__(self, program: Program, n_robots: int, medium: Medium, budget: int = DEFAULT_BUDGET,
                  seed: int = 0, log: LogSink | None = None, natives: dict | None = None,
-                 max_instructions: int | None = None, setup: Callable[[Robot], None] | None = None):
+                 max_instructions: int | None = None, setup: Callable[[Robot], None] | None = None,
+                 faults: list | None = None, step_hz: float = 10.0):
         self.medium = medium
+        # faults (buzzpy.sim.faults.Fault: robot, at_s, kind) at the step their time falls in
+        self.pending = sorted(((max(1, math.ceil(f.at_s * step_hz - 1e-9)), f.robot, f.kind) for f in faults or []))
+        self.faults_applied: list[dict] = []
+        self.down: set[int] = set()      # killed: no step, no packet
+        self.mute: set[int] = set()
+        self.deaf: set[int] = set()
         self.step_count = 0
         self._log = log or (lambda step, rid, text: None)
         self.errors: list[tuple[int, int, str]] = []
@@ -50,15 +58,34 @@ class SwarmHarness:
 
     def step(self) -> None:
         self.step_count += 1
+        self._apply_faults()
         inboxes = self.medium.receive(self.step_count)
         self.decoder.new_step()
         packets: dict[int, bytes] = {}
         for rid, robot in self.robots.items():
-            packet = robot.control_step(inboxes.get(rid, []))
+            if rid in self.down:
+                continue
+            packet = robot.control_step([] if rid in self.deaf else inboxes.get(rid, []))
             self._note_error(robot)
-            if packet is not None:
+            if packet is not None and rid not in self.mute:
                 packets[rid] = packet
         self.medium.transmit(self.step_count, packets)
+
+    def _apply_faults(self) -> None:
+        from buzzpy.errors import BuzzRuntimeError
+        while self.pending and self.pending[0][0] <= self.step_count:
+            _, rid, kind = self.pending.pop(0)
+            if kind == "kill":
+                self.down.add(rid)
+            elif kind == "mute":
+                self.mute.add(rid)
+            elif kind == "deaf":
+                self.deaf.add(rid)
+            elif kind == "vm_error":
+                self.robots[rid].error = BuzzRuntimeError("fault", "the script was stopped (injected fault)")
+            # stuck: no wheels here, nothing to stop
+            self.faults_applied.append({"robot": rid, "kind": kind, "step": self.step_count})
+            self._log(self.step_count, rid, f"fault: {kind}")
 
     def run(self, steps: int) -> None:
         for _ in range(steps):

@@ -23,10 +23,13 @@ from buzzpy.sim.sensors import close_pairs, line_of_sight
 class RangeMedium:
     def __init__(self, arena: Arena, range_m: float = 10.0, loss: float = 0.0, line_of_sight: bool = False,
                  rng: np.random.Generator | None = None,
-                 where: Callable[[], tuple[np.ndarray, list[int]]] | None = None):
+                 where: Callable[[], tuple[np.ndarray, list[int]]] | None = None, latency: int = 1):
+        if latency < 1:
+            raise ValueError("latency must be at least one step")
         self.arena = arena
         self.where = where       # () -> (poses by robot index, robot ids), as they are now
-        self._sent: dict[int, bytes] = {}
+        self.latency = latency   # steps from sending to hearing
+        self._in_flight: dict[int, dict[int, bytes]] = {}
         self.range_m = range_m
         self.loss = loss
         self.line_of_sight = line_of_sight
@@ -41,12 +44,13 @@ class RangeMedium:
         return i, j, d
 
     def transmit(self, step: int, packets: dict[int, bytes]) -> None:
-        self._sent = packets
+        self._in_flight[step + self.latency] = packets
 
     def receive(self, step: int) -> dict[int, list[Delivery]]:
-        """What each robot hears now of the packets transmitted at the last step, by robot id."""
+        """What each robot hears now of the packets sent ``latency`` steps ago, by robot id
+        (range and bearing as they are now)."""
         poses, rids = self.where()
-        packets, self._sent = self._sent, {}
+        packets = self._in_flight.pop(step, {})
         return dict(zip(rids, self.deliver(poses, packets, rids)))
 
     def deliver(self, poses: np.ndarray, packets: dict[int, bytes], rids: list[int]) -> list[list[Delivery]]:

@@ -17,6 +17,7 @@ from buzzpy.behaviours.agent import MissionAgent, MissionConfig
 from buzzpy.behaviours.give_way import GiveWayParams
 from buzzpy.sim.runner import Outcome
 
+STRATEGIES = ("hierarchical", "egalitarian", "heterogeneous")   # scripts/mission.bzz's params.strategy
 # What the world must sense every step for the agents (their natives read it).
 SENSED = ("pose", "proximity", "ultrasound", "radiation", "beacon", "lidar")
 

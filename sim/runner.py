@@ -124,6 +124,7 @@ def record(world: World, outcome: Outcome, wall_s: float, criteria: Criteria | N
                     "final": [round(v, 3) for v in world.poses[r.index].tolist()],
                     "distance_m": round(float(travelled[r.index]), 2),
                     "error": r.robot.error.message if r.robot.error else None} for r in world.robots],
+        "faults": list(world.faults.applied),
         "traffic": traffic.as_dict(),
         "metrics": {**run_metrics(world), **(criteria.metrics(world) if criteria is not None else {})},
     }
@@ -143,7 +144,11 @@ def mission_host_for(scenario: Scenario, program):
         wanted = uses_mission(program)
     if not wanted:
         return None
-    from buzzpy.sim.mission import MissionHost, MissionParams
+    from buzzpy.sim.mission import STRATEGIES, MissionHost, MissionParams
+    strategy = scenario.params.get("strategy", "hierarchical")
+    if strategy not in STRATEGIES:
+        from buzzpy.sim.scenario import ScenarioError
+        raise ScenarioError(f"unknown strategy {strategy!r}; the mission has {', '.join(STRATEGIES)}")
     return MissionHost(MissionParams(workers_needed=int(scenario.params.get("workers_needed", 10))))
 
 

@@ -46,6 +46,7 @@ class Scenario:
     time_limit_s: float = DEFAULT_TIME_LIMIT_S
     comm_range_m: float = 10.0
     comm_loss: float = 0.0
+    latency_steps: int = 1                      # steps from sending a packet to hearing it
     line_of_sight: bool = False
     budget_bytes: int = 500
     max_speed_mps: float = 0.75
@@ -54,6 +55,7 @@ class Scenario:
     placement: str = "home"                     # "home": packed around home; "random": anywhere reachable
     lidar_hz: float = 5.0                       # guides' scan rate (the last scan is kept between scans)
     noise: dict = field(default_factory=dict)   # proximity_m, ultrasound_m, beacon_db, lidar_m, pose_m
+    faults: tuple = ()                          # sim/faults.py: Fault(robot, at_s, kind), [[faults]] in TOML
 
     @property
     def dt_s(self) -> float:
@@ -75,6 +77,18 @@ class Scenario:
             problems.append("max_speed_mps must be positive")
         if self.placement not in ("home", "random"):
             problems.append("placement must be 'home' or 'random'")
+        if self.latency_steps < 1:
+            problems.append("latency_steps must be at least 1")
+        from buzzpy.sim.faults import Fault
+        try:
+            faults = tuple(Fault.from_dict(f) if isinstance(f, dict) else f.checked() for f in self.faults)
+        except ValueError as err:
+            problems.append(str(err))
+        else:
+            robots = self.guides + self.workers
+            problems += [f"fault on robot {f.robot}, but the robots are 0..{robots - 1}" for f in faults
+                         if not 0 <= f.robot < robots]
+            object.__setattr__(self, "faults", faults)
         if problems:
             raise ScenarioError("; ".join(problems))
         return self
@@ -82,6 +96,7 @@ class Scenario:
     def to_dict(self) -> dict:
         d = asdict(self)
         d["arena"] = asdict(self.arena)
+        d["faults"] = [asdict(f) if not isinstance(f, dict) else f for f in self.faults]
         return d
 
     @classmethod

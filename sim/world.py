@@ -22,6 +22,7 @@ from buzzpy.sim.arena import Arena
 from buzzpy.sim.arenas import build
 from buzzpy.sim.comms import RangeMedium
 from buzzpy.sim.devices import sim_devices
+from buzzpy.sim.faults import Fault, FaultInjector
 from buzzpy.sim.metrics import CoverageReporter, NeighbourReporter
 from buzzpy.sim.physics import Physics
 from buzzpy.sim.robots import KINDS, RADIUS_M, RobotKind
@@ -40,6 +41,9 @@ class SimRobot:
     devices: Devices
     index: int
     error_logged: bool = False
+    powered: bool = True     # faults (sim/faults.py): a killed robot runs nothing and sends nothing
+    mute: bool = False
+    deaf: bool = False
 
     @property
     def wheels(self) -> DriveCommand:
@@ -108,7 +112,8 @@ class World:
         self.rng = np.random.default_rng(scenario.seed)
         self.physics = Physics(self.arena, RADIUS_M, scenario.substeps)
         self.medium = RangeMedium(self.arena, scenario.comm_range_m, scenario.comm_loss, scenario.line_of_sight,
-                                  np.random.default_rng(scenario.seed + 1), where=lambda: (self.poses, self.rids))
+                                  np.random.default_rng(scenario.seed + 1), where=lambda: (self.poses, self.rids),
+                                  latency=scenario.latency_steps)
         self.lidar_every = max(1, int(round(scenario.step_hz / scenario.lidar_hz)))
         self.decoder = PacketDecoder()
         self.log = log or (lambda t, rid, text: None)
@@ -138,7 +143,10 @@ class World:
         self.coverage = CoverageReporter(self)
         self.neighbours = NeighbourReporter(self)
         self.reporters: list = [Trajectories(), self.coverage, self.neighbours]
-        self.hooks: list = []    # objects with before_control(world): run after sensing, before the robots' steps
+        # objects with before_control(world): run after sensing, before the robots' steps
+        self.faults = FaultInjector([Fault.from_dict(f) if isinstance(f, dict) else f for f in scenario.faults],
+                                    set(self.rids))
+        self.hooks: list = [self.faults] if scenario.faults else []
         self._readings = self._sense()
         self.started = False
 
@@ -214,11 +222,15 @@ class World:
         packets: dict[int, bytes] = {}
         used = self.used
         for r in self.robots:
+            if not r.powered:
+                continue
             def refresh(robot, devices=r.devices):
                 publish.publish(robot.vm, devices, used)
-            packet = r.robot.control_step(inboxes.get(r.rid, ()), before_step=refresh)
+            packet = r.robot.control_step(() if r.deaf else inboxes.get(r.rid, ()), before_step=refresh)
             self._note_error(r)
-            if packet is not None:
+            if not r.robot.alive:
+                r.wheels.halt()        # a robot whose script stopped does not drive on
+            elif packet is not None and not r.mute:
                 packets[r.rid] = packet
         self.packets = packets          # this step's packets, by robot id (what it sent)
         self.medium.transmit(self.steps, packets)
@@ -316,7 +328,7 @@ class World:
 
     # ------------------------------------------------------------ queries
     def all_stopped(self) -> bool:
-        return all(r.wheels.stopped or not r.robot.alive for r in self.robots)
+        return all(r.wheels.stopped or not r.robot.alive or not r.powered for r in self.robots)
 
     def traffic(self) -> TrafficCounters:
         total = TrafficCounters()

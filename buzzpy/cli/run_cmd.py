@@ -47,9 +47,12 @@ def add_arguments(p) -> None:
     harness.add_argument("--topology", choices=["line", "ring", "grid", "full", "random"],
                          help="who hears whom (default line; random = random geometric graph)")
     harness.add_argument("--steps", type=int, default=100, help="control steps to run (default 100)")
-    harness.add_argument("--loss", type=float, default=0.0, help="probability that a packet is lost (default 0)")
-    harness.add_argument("--latency", type=int, default=1, help="steps before a packet is heard (default 1)")
     common = p.add_argument_group("both")
+    common.add_argument("--loss", type=float, help="probability that a packet is lost, per receiver (default 0)")
+    common.add_argument("--latency", type=int, help="steps before a packet is heard (default 1)")
+    common.add_argument("--fault", action="append", default=[], metavar="ID:KIND@SECONDS",
+                        help="a fault: kill, mute, deaf, stuck or vm_error robot ID at SECONDS (the harness runs "
+                             "10 steps a second); repeatable")
     common.add_argument("--seed", type=int, help="seed of the run (default 0)")
     common.add_argument("--budget", type=int, help="bytes per robot per step (default 500)")
     common.add_argument("--quiet", action="store_true", help="do not print log lines")
@@ -87,6 +90,17 @@ def run_harness(args) -> int:
     args.topology = args.topology or "line"
     args.seed = args.seed or 0
     args.budget = 500 if args.budget is None else args.budget
+    args.loss = 0.0 if args.loss is None else args.loss
+    args.latency = 1 if args.latency is None else args.latency
+    try:
+        from buzzpy.sim.faults import Fault
+        faults = [Fault.parse(f) for f in args.fault]
+    except ValueError as err:
+        print(f"buzzpy run: {err}", file=sys.stderr)
+        return 2
+    if any(f.robot >= args.robots for f in faults):
+        print(f"buzzpy run: a fault names a robot that does not exist (ids 0..{args.robots - 1})", file=sys.stderr)
+        return 2
     if args.robots < 1 or args.steps < 0 or args.budget < 8 or not 0 <= args.loss <= 1 or args.latency < 1:
         print("buzzpy run: need --robots >= 1, --steps >= 0, --budget >= 8, 0 <= --loss <= 1, --latency >= 1",
               file=sys.stderr)
@@ -101,8 +115,18 @@ def run_harness(args) -> int:
         if not args.quiet:
             out.line(f"[step {step}] robot {rid}: {text}")
 
+    params = dict(parse_param(p) for p in args.param)
+    unread = sorted(k for k in params if k not in set(program.strings))
+    if unread:
+        print(f"buzzpy run: the script never reads {', '.join(map(repr, unread))}", file=sys.stderr)
+        return 2
+
+    def set_params(robot) -> None:
+        for key, value in params.items():
+            robot.vm.set_global(key, value)
+
     harness = graph_harness(program, args.robots, args.topology, loss=args.loss, latency=args.latency,
-                            seed=args.seed, budget=args.budget, log=log)
+                            seed=args.seed, budget=args.budget, log=log, faults=faults, setup=set_params)
     harness.run(args.steps)
     harness.stop()
     for line in summary_lines(harness):
@@ -110,7 +134,7 @@ def run_harness(args) -> int:
     out.flush()
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"steps": harness.step_count, "errors": harness.errors,
+            json.dump({"steps": harness.step_count, "errors": harness.errors, "faults": harness.faults_applied,
                        "robots": {rid: r.counters.as_dict() for rid, r in harness.robots.items()}}, f, indent=1)
     return 1 if harness.errors else 0
 
@@ -131,6 +155,10 @@ def build_scenario(args):
     """The scenario from --scenario and the flags (flags win)."""
     from buzzpy.sim.scenario import Scenario
     scenario = Scenario.from_toml(args.scenario) if args.scenario else Scenario(guides=2, workers=10)
+    if not args.scenario and args.guides is None and _strategy(args) == "egalitarian":
+        scenario = scenario.with_changes(guides=0)     # egalitarian control has no guides
+    if args.size is not None and args.size not in (15, 30, 60, 120):
+        raise ValueError(f"--size must be 15, 30, 60 or 120 (metres), not {args.size:g}")
     changes = {}
     if args.script:
         changes["script"] = args.script
@@ -145,10 +173,38 @@ def build_scenario(args):
         changes["arena_seed"] = args.seed
     if args.param:
         changes["params"] = {**scenario.params, **dict(parse_param(p) for p in args.param)}
+    if args.loss is not None:
+        changes["comm_loss"] = args.loss
+    if args.latency is not None:
+        changes["latency_steps"] = args.latency
+    if args.fault:
+        from buzzpy.sim.faults import Fault
+        changes["faults"] = tuple(scenario.faults) + tuple(Fault.parse(f) for f in args.fault)
     scenario = scenario.with_changes(**changes)
     if not scenario.script:
         raise ValueError("which script? give it as 'buzzpy run X.bzz' or as script = ... in the scenario")
     return scenario
+
+
+def _strategy(args) -> str | None:
+    for p in args.param:
+        key, _, value = p.partition("=")
+        if key == "strategy":
+            return value
+    return None
+
+
+HOST_PARAMS = {"workers_needed"}      # read by the mission's host (sim/runner.py), not only the script
+
+
+def check_params(args, program) -> None:
+    """Every --param must be a global the script reads (or one the host reads): a misspelt
+    one would be ignored without a word."""
+    strings = set(program.strings) | HOST_PARAMS
+    unread = sorted(k for k in dict(parse_param(p) for p in args.param) if k not in strings)
+    if unread:
+        raise ValueError(f"the script never reads {', '.join(repr(k) for k in unread)} "
+                         f"(a parameter is a global the script names)")
 
 
 def run_debugger(scenario, program) -> int:
@@ -183,6 +239,7 @@ def run_simulation(args) -> int:
     try:
         scenario = build_scenario(args)
         program = compile_file(scenario.script)
+        check_params(args, program)
     except (ScenarioError, ValueError) as err:
         print(f"buzzpy run: {err}", file=sys.stderr)
         return 2
@@ -226,7 +283,8 @@ def sim_summary_lines(result: dict) -> list[str]:
     robots = result["robots"]
     lines = [f"outcome: {o['status']} ({o['reason']}) after {result['sim_time_s']:.1f} s simulated, "
              f"{result['wall_time_s']:.1f} s wall ({result['speedup']}x real time)",
-             f"arena {result['arena']['name']}: {len(robots)} robots, cost {sum(r['cost'] for r in robots)}; "
+             f"arena {result['arena']['name']}: {len(robots)} robots ({_kinds(robots)}), "
+             f"cost {sum(r['cost'] for r in robots)}; "
              f"{t['bytes_sent']} bytes sent, {t['malformed_packets']} malformed packets"]
     for key, value in result.get("metrics", {}).items():
         lines.append(f"{key}: {value}")
@@ -234,3 +292,8 @@ def sim_summary_lines(result: dict) -> list[str]:
     if errors:
         lines.append(f"robots stopped by an error: {', '.join(str(r['id']) for r in errors)}")
     return lines
+
+
+def _kinds(robots: list[dict]) -> str:
+    guides = sum(1 for r in robots if r["kind"] == "guide")
+    return f"{guides} guides, {len(robots) - guides} workers"
