@@ -28,6 +28,9 @@ from buzzpy.vm.api import VM
 from buzzpy.vm.values import Closure, NativeClosure
 
 
+OVERSIZE_MARGIN = 64   # bytes a received packet may exceed the byte budget by before it is dropped
+
+
 class Delivery(NamedTuple):
     """A packet heard this step, with where its sender was (ARGoS range-and-bearing units).
 
@@ -119,9 +122,13 @@ class Robot:
         messages = []
         neighbours: dict[int, tuple[float, float, float]] = {}
         decode, vm, rid = self.decoder.decode, self.vm, self.rid
-        received = malformed_packets = malformed_messages = 0
+        received = malformed_packets = malformed_messages = oversized = 0
+        longest = self.budget + OVERSIZE_MARGIN
         for packet, distance, azimuth, elevation in deliveries:
             received += len(packet)
+            if len(packet) > longest:
+                oversized += 1          # no robot of this swarm sends that much: not read at all
+                continue
             try:
                 sender, msgs, bad = decode(vm, packet)
             except PacketError:
@@ -137,6 +144,7 @@ class Robot:
         counters.packets_received += len(deliveries)
         counters.malformed_packets += malformed_packets
         counters.malformed_messages += malformed_messages
+        counters.oversized_packets += oversized
         return messages, neighbours
 
     def _guard(self, fn, *args) -> None:

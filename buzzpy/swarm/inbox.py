@@ -14,7 +14,7 @@ from buzzpy.errors import BuzzRuntimeError
 from buzzpy.swarm.messages import (BROADCAST, SWARM_JOIN, SWARM_LEAVE, SWARM_LIST, VSTIG_PUT, VSTIG_QUERY,
                                    Message, VstigEntryMessage)
 from buzzpy.stdlib.base import clone_value
-from buzzpy.swarm.state import Entry, Membership, Stigmergy, SwarmState
+from buzzpy.swarm.state import Entry, Membership, Stigmergy, SwarmState, newer
 from buzzpy.vm.values import Table
 
 
@@ -62,7 +62,7 @@ def _on_put(vm, state: SwarmState, msg: VstigEntryMessage) -> None:
         return
     remote = Entry(_own(msg.data), msg.timestamp, msg.robot)
     local = store.entries.get(msg.key)
-    if local is None or local.timestamp < remote.timestamp:
+    if local is None or newer(remote.timestamp, local.timestamp):
         store.entries[msg.key] = remote
         _requeue(state, VSTIG_PUT, store.id, msg.key, remote)  # gossip the newer entry on
     elif local.timestamp == remote.timestamp and local.robot != remote.robot:
@@ -82,10 +82,10 @@ def _on_query(vm, state: SwarmState, msg: VstigEntryMessage) -> None:
         else:
             store.entries[msg.key] = remote
             _requeue(state, VSTIG_PUT, store.id, msg.key, remote)
-    elif local.timestamp < remote.timestamp:
+    elif newer(remote.timestamp, local.timestamp):
         store.entries[msg.key] = remote
         _requeue(state, VSTIG_PUT, store.id, msg.key, remote)
-    elif local.timestamp > remote.timestamp:
+    elif newer(local.timestamp, remote.timestamp):
         _requeue(state, VSTIG_PUT, store.id, msg.key, local)
     elif local.robot != remote.robot:
         _conflict(vm, state, store, msg.key, local, remote)

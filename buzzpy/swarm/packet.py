@@ -19,6 +19,7 @@ from buzzpy.swarm.messages import Message
 from buzzpy.swarm.outqueue import OutQueue
 
 DEFAULT_BUDGET = 500
+MAX_CACHED = 4096      # decoded packets a PacketDecoder keeps (one step's worth in a packed swarm)
 
 
 _HEADERS: dict[int, bytes] = {}
@@ -124,6 +125,8 @@ class PacketDecoder:
     def decode(self, vm, data: bytes) -> tuple[int, list[Message], int]:
         cached = self._cache.get(data)
         if cached is None:
+            if len(self._cache) >= MAX_CACHED:
+                self._cache.clear()   # a host that never calls new_step (one robot), or a flood
             ctx = Decoding(vm)
             if self._unpacker is None:
                 self._unpacker = unpacker()
@@ -131,7 +134,7 @@ class PacketDecoder:
                 result = _parse(ctx, data, self._unpacker)
             except PacketError as err:
                 self._unpacker = None
-                self._cache[data] = err
+                self._cache[data] = err.with_traceback(None)   # no frames pinned by the cache
                 raise
             if ctx.vm_specific:
                 return result
