@@ -19,6 +19,7 @@ class TrafficCounters:
     malformed_packets: int = 0       # undecodable packets, dropped whole
     malformed_messages: int = 0      # well-framed messages with bad contents, dropped
     oversized_packets: int = 0       # longer than the byte budget allows (plus a margin), dropped unread
+    repairs: int = 0                 # stigmergy entries re-announced in idle bytes (also in sent)
     queued: list[int] = field(default_factory=_per_type)
     sent: list[int] = field(default_factory=_per_type)
     received: list[int] = field(default_factory=_per_type)
@@ -34,11 +35,12 @@ class TrafficCounters:
         return {"bytes_sent": self.bytes_sent, "bytes_received": self.bytes_received,
                 "packets_sent": self.packets_sent, "packets_received": self.packets_received,
                 "malformed_packets": self.malformed_packets, "malformed_messages": self.malformed_messages,
-                "oversized_packets": self.oversized_packets, "messages": self.by_type()}
+                "oversized_packets": self.oversized_packets, "repairs": self.repairs,
+                "messages": self.by_type()}
 
     def add(self, other: "TrafficCounters") -> None:
         for name in ("bytes_sent", "bytes_received", "packets_sent", "packets_received",
-                     "malformed_packets", "malformed_messages", "oversized_packets"):
+                     "malformed_packets", "malformed_messages", "oversized_packets", "repairs"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         for name in ("queued", "sent", "received", "deferred", "dropped"):
             mine, theirs = getattr(self, name), getattr(other, name)

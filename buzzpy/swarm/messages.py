@@ -46,3 +46,12 @@ class SwarmLeave:
 
 
 Message = Broadcast | SwarmList | VstigEntryMessage | SwarmJoin | SwarmLeave
+
+
+def newer(a: int, b: int) -> bool:
+    """Whether timestamp ``a`` is newer than ``b``. Timestamps are u16 and wrap, so they compare
+    as serial numbers (RFC 1982): newer means ahead by less than half the range. A writer that
+    wraps past 65535 stays newer, and a forged far-future stamp (65535 on a young key) is older,
+    so no single packet can freeze a key: the next local put, one ahead, wins again."""
+    d = (a - b) & 0xFFFF
+    return 0 < d < 0x8000

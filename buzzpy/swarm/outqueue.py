@@ -11,7 +11,7 @@ from collections import deque
 from typing import Any
 
 from buzzpy.swarm.messages import (BROADCAST, SWARM_JOIN, SWARM_LEAVE, SWARM_LIST, VSTIG_PUT, VSTIG_QUERY,
-                                   Broadcast, Message, SwarmJoin, SwarmLeave, SwarmList, VstigEntryMessage)
+                                   Broadcast, Message, SwarmJoin, SwarmLeave, SwarmList, VstigEntryMessage, newer)
 
 
 class OutQueue:
@@ -51,7 +51,7 @@ class OutQueue:
         slot = (msg.vstig_id, msg.key)
         waiting = self._vstig.get(slot)
         if waiting is not None:
-            if msg.timestamp <= waiting.timestamp:
+            if not newer(msg.timestamp, waiting.timestamp):
                 return False
             self.queues[waiting.kind].remove(waiting)
         self._vstig[slot] = msg

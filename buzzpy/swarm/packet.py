@@ -34,8 +34,10 @@ def header(sender: int) -> bytes:
 
 
 def build_packet(vm, sender: int, out: OutQueue, counters: TrafficCounters,
-                 budget: int = DEFAULT_BUDGET) -> bytes:
-    """Take messages from ``out`` while they fit; return the packet's bytes."""
+                 budget: int = DEFAULT_BUDGET, spare=None) -> bytes:
+    """Take messages from ``out`` while they fit; return the packet's bytes. When everything
+    queued has gone and room is left, ``spare()`` (if given) may add messages that only use
+    idle bytes: the stigmergy's re-announcements (``SwarmState.repairs``)."""
     head = header(sender)
     parts = [head]
     used = len(head)
@@ -59,6 +61,18 @@ def build_packet(vm, sender: int, out: OutQueue, counters: TrafficCounters,
         parts.append(data)
         used += len(data)
         counters.sent[msg.kind] += 1
+    if spare is not None and out.is_empty():
+        for msg in spare():
+            try:
+                data = encode_message(vm, msg)
+            except Unserializable:
+                continue
+            if used + len(data) > budget:
+                break
+            parts.append(data)
+            used += len(data)
+            counters.sent[msg.kind] += 1
+            counters.repairs += 1
     for kind, queue in enumerate(out.queues):
         counters.deferred[kind] += len(queue)
     packet = b"".join(parts)

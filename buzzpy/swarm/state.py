@@ -2,14 +2,17 @@
 listeners and the out-queue. One ``SwarmState`` lives in each VM's extensions."""
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
 from buzzpy.swarm.counters import TrafficCounters
+from buzzpy.swarm.messages import newer  # noqa: F401 (stigmergy timestamps, used by inbox)
 from buzzpy.swarm.outqueue import OutQueue
 
 LIST_PERIOD = 10      # steps between swarm-list announcements
 MEMBER_TIMEOUT = 50   # steps after which a silent neighbour's memberships are forgotten
+REPAIRS_PER_STEP = 1  # stigmergy entries re-announced per step, in idle bytes only
 
 
 def djb2(s: str) -> int:
@@ -28,15 +31,6 @@ def stigmergy_bucket(key: Any) -> int:
     if type(key) is str:
         return djb2(key) % 10
     return id(key) % 10
-
-
-def newer(a: int, b: int) -> bool:
-    """Whether timestamp ``a`` is newer than ``b``. Timestamps are u16 and wrap, so they compare
-    as serial numbers (RFC 1982): newer means ahead by less than half the range. A writer that
-    wraps past 65535 stays newer, and a forged far-future stamp (65535 on a young key) is older,
-    so no single packet can freeze a key: the next local put, one ahead, wins again."""
-    d = (a - b) & 0xFFFF
-    return 0 < d < 0x8000
 
 
 @dataclass(slots=True)
@@ -74,6 +68,8 @@ class SwarmState:
         self.counters = TrafficCounters()
         self.out = OutQueue(self.counters.queued)
         self.list_timer = LIST_PERIOD
+        self._repair_todo: deque = deque()     # (stigmergy id, key) still to re-announce this round
+        self.repairs_per_step = REPAIRS_PER_STEP
 
     # --------------------------------------------------------- membership
     def set_member(self, swarm_id: int, member: bool) -> None:
@@ -86,6 +82,28 @@ class SwarmState:
     def robot_in(self, rid: int, swarm_id: int) -> bool:
         m = self.members.get(rid)
         return m is not None and swarm_id in m.swarm_ids
+
+    def repairs(self) -> list:
+        """Up to ``repairs_per_step`` stigmergy entries to re-announce this step, round-robin over every
+        entry this robot holds. A PUT lost on the air is not resent by anyone, so each robot
+        re-announces what it holds in its packets' idle bytes: under loss every entry reaches
+        every robot in the end, and nothing queued is ever delayed by it."""
+        from buzzpy.swarm.messages import VSTIG_PUT, VstigEntryMessage
+        picked, refilled = [], False
+        count = self.repairs_per_step
+        while len(picked) < count:
+            if not self._repair_todo:
+                if refilled:
+                    break
+                refilled = True
+                self._repair_todo.extend((sid, key) for sid, st in self.stigmergies.items() for key in st.entries)
+                continue
+            sid, key = self._repair_todo.popleft()
+            store = self.stigmergies.get(sid)
+            entry = store.entries.get(key) if store is not None else None
+            if entry is not None:
+                picked.append(VstigEntryMessage(VSTIG_PUT, sid, key, entry.data, entry.timestamp, entry.robot))
+        return picked
 
     def tick_list_timer(self) -> None:
         """Called once per step before messages go out: announce memberships every 10 steps."""

@@ -79,3 +79,20 @@ def test_the_decoder_cache_stays_bounded_under_a_flood_of_bad_packets():
         except Exception:   # noqa: BLE001 - most are malformed: what matters is the cache's size
             pass
     assert len(decoder._cache) <= MAX_CACHED
+
+
+def test_lost_puts_are_repaired_under_loss_within_the_budget():
+    from buzzpy.harness import graph_harness
+    program = compile_source("function init() { s = stigmergy.create(1)  s.put(id, id * 10) }\n"
+                             "function step() { }\n", "put.bzz")
+
+    def held(repair: bool) -> int:
+        swarm = graph_harness(program, 20, "line", loss=0.2, seed=4, budget=100)
+        for r in swarm.robots.values():
+            r.stigmergy_repair = repair
+        swarm.run(400)
+        assert all(r.counters.oversized_packets == 0 for r in swarm.robots.values())
+        return sum(len(r.swarm.stigmergies[1].entries) for r in swarm.robots.values())
+
+    assert held(False) < 300          # PUTs lost on the air are never sent again
+    assert held(True) == 400          # every robot holds every entry
