@@ -10,11 +10,13 @@ proper slots, and the bare-``return`` rule (handled by the grammar).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from buzzpy.errors import CompileError, Span
 from buzzpy.bytecode.assembly import Assembly, Instr, Label
 from buzzpy.compiler import ast
+from buzzpy.numeric import strtof
 
 BINARY_OPS = {
     "+": "add", "-": "sub", "*": "mul", "/": "div", "%": "mod", "^": "pow",
@@ -57,6 +59,9 @@ class Chunk:
     items: list = field(default_factory=list)
 
 
+MAX_STRINGS = 0xFFFF    # the .bo header counts strings in 16 bits
+
+
 class CodeGen:
     def __init__(self, source_lines: dict[str, list[str]] | None = None):
         self.strings: list[str] = []
@@ -69,6 +74,7 @@ class CodeGen:
         self.chunk: Chunk | None = None
         self.source_lines = source_lines or {}
         self.local_names: dict[str, list[str]] = {}   # function label -> its slot names
+        self.last_span: Span | None = None    # of the last instruction: where a limit is hit
 
     # ------------------------------------------------------------- helpers
     def error(self, message: str, span: Span) -> CompileError:
@@ -79,6 +85,9 @@ class CodeGen:
     def string_id(self, s: str) -> int:
         sid = self.string_ids.get(s)
         if sid is None:
+            if len(self.strings) >= MAX_STRINGS:
+                raise self.error(f"too many strings: the bytecode holds at most {MAX_STRINGS:,} distinct "
+                                 "strings and names", self.last_span or Span("<script>", 1, 1))
             sid = self.string_ids[s] = len(self.strings)
             self.strings.append(s)
         return sid
@@ -90,6 +99,8 @@ class CodeGen:
 
     def emit(self, mnemonic: str, arg=None, span: Span | None = None) -> None:
         from buzzpy.bytecode.opcodes import NUMBER_OF
+        if span is not None:
+            self.last_span = span
         self.chunk.items.append(Instr(NUMBER_OF[mnemonic], arg, span))
 
     def place(self, label: int | str, span: Span | None = None) -> None:
@@ -301,9 +312,15 @@ class CodeGen:
         self.emit("pushnil", None, e.span)
 
     def expr_Number(self, e: ast.Number) -> None:
+        if e.is_float and math.isinf(strtof(e.text.lstrip("-"))[0]):
+            raise self.error(f"Syntax error: the float {e.text} is too large for a float32 "
+                             "(at most about 3.4e38)", e.span)
         self.emit("pushf" if e.is_float else "pushi", e.text, e.span)
 
     def expr_String(self, e: ast.String) -> None:
+        if "\0" in e.value:
+            raise self.error("Syntax error: a string cannot contain a NUL byte (the bytecode ends strings "
+                             "with one)", e.span)
         self.emit("pushs", self.string_id(e.value), e.span)
 
     def expr_Paren(self, e: ast.Paren) -> None:

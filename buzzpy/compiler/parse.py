@@ -71,7 +71,7 @@ class _Builder(Transformer):
         return [str(t) for t in items]
 
     def function_def(self, items):
-        kw, name, params, _doc, body = items
+        kw, name, params, _docstring, body = items
         return ast.FunctionDef(str(name), params or [], body, self.sp(kw), self.sp(name))
 
     def if_stat(self, items):
