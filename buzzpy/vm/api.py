@@ -235,10 +235,23 @@ class VM:
             err.args = (better.message,)
 
     def run_script(self) -> None:
-        """Run the top-level code to its end (``done``)."""
+        """Run the top-level code to its end (``done``), translated like a function when it can be
+        (robot scripts keep their state in globals set up here; loops at the top level are common)."""
         self.done = False
         self.top_locals[:] = [None]
-        self._execute(self._prelude_end, self.top_locals)
+        fn = self.translated(self._prelude_end)
+        if fn is None:
+            self._execute(self._prelude_end, self.top_locals)
+            return
+        self._enter()
+        try:
+            fn(self, self.top_locals)
+        except BuzzRuntimeError as err:
+            self._attach_location(err)
+            self.error = err
+            raise
+        finally:
+            self._host_calls -= 1
 
     def call(self, function: str | Closure | NativeClosure, *args: Any) -> Any:
         """Call a Buzz function by global name (or a closure) with Python or Buzz values."""
@@ -252,7 +265,9 @@ class VM:
 
     def call_closure(self, closure: Closure | NativeClosure, args: list, swarm_id: int | None = None) -> Any:
         """Call a closure with Buzz values; natives use this to call back into Buzz."""
-        self._enter()
+        if self._host_calls == 0:       # _enter(), inlined: foreach and map call this per element
+            self.budget_end = -1 if self.interrupted is not None else self.instructions + self.max_instructions
+        self._host_calls += 1
         if swarm_id is not None:
             self.swarmstack.append(swarm_id)
         try:

@@ -44,7 +44,7 @@ _PUSHES = {PUSHNIL, PUSHF, PUSHI, PUSHS, PUSHCN, PUSHCC, PUSHL, LLOAD, PUSHT, PU
 _BINARY = {ADD, SUB, MUL, DIV, MOD, POW, LAND, LOR, BAND, BOR, LSHIFT, RSHIFT, EQ, NEQ, GT, GTE, LT, LTE}
 _OTHER_OPS = {DUP, POP, UNM, LNOT, BNOT, GLOAD, GSTORE, TPUT, TGET, CALLC, CALLS, LSTORE, LREMOVE}
 _JUMPS = {JUMP, JUMPZ, JUMPNZ}
-_ENDS = {JUMP, JUMPZ, JUMPNZ, RET0, RET1}
+_ENDS = {JUMP, JUMPZ, JUMPNZ, RET0, RET1, DONE}
 _ARITH = {ADD: ("add", "+"), SUB: ("sub", "-"), MUL: ("mul", "*"), DIV: ("div", None),
           MOD: ("mod", None), POW: ("pow", None)}
 _BITWISE = {BAND: "band", BOR: "bor", LSHIFT: "lshift", RSHIFT: "rshift"}
@@ -204,7 +204,7 @@ def _leaders(code: list, entry: int) -> set[int]:
                 if op == JUMP:
                     break
                 leaders.add(i + 1)
-            elif op == RET0 or op == RET1:
+            elif op == RET0 or op == RET1 or op == DONE:
                 break
             elif not (op in _PUSHES or op in _BINARY or op in _OTHER_OPS):  # done, nop, unknown
                 raise Untranslatable(f"instruction {op} at {i}")
@@ -255,7 +255,7 @@ def _effect(code: list, i: int, start: int, depth: int) -> int:
             raise Untranslatable(f"call at {i} without its arguments")
         removed = argc + 1 + (1 if below >= argc + 2 else 0)  # args, closure, the self slot
         return below - removed + 1
-    else:  # JUMP, RET0, LREMOVE
+    else:  # JUMP, RET0, DONE, LREMOVE
         need, delta = 0, 0
     if depth < need:
         raise Untranslatable(f"stack underflow at {i}")
@@ -277,7 +277,7 @@ def _depths(code: list, blocks: list[tuple[int, int]], entry: int) -> dict[int, 
         successors = []
         if op in _JUMPS:
             successors.append(arg)
-        if op not in (JUMP, RET0, RET1):
+        if op not in (JUMP, RET0, RET1, DONE):
             successors.append(end)
         for s in successors:
             if s not in at:
@@ -422,7 +422,7 @@ class _Translator:
         for i in range(start, end):
             w.instr = i
             self._instruction(i, stack)
-        if self.code[end - 1][0] not in (JUMP, RET0, RET1):  # falls through to the next block
+        if self.code[end - 1][0] not in (JUMP, RET0, RET1, DONE):  # falls through to the next block
             stack.store_all(w)
         if guarded:
             w.indent -= 1
@@ -503,6 +503,10 @@ class _Translator:
         elif op in _JUMPS:
             self._jump(op, arg, i, st)
         elif op == RET0:
+            w("vm.instructions += n")
+            w("return None")
+        elif op == DONE:     # the end of the top-level code (run_script translates it too)
+            w("vm.done = True")
             w("vm.instructions += n")
             w("return None")
         elif op == RET1:

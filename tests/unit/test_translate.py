@@ -46,6 +46,12 @@ def outcome(load, translate_functions: bool, calls: tuple = (), compiles: bool =
 def same_in_both_tiers(load, calls: tuple = (), compiles: bool = True) -> tuple:
     interpreted = outcome(load, False, calls, compiles)
     translated = outcome(load, True, calls, compiles)
+    if "instruction budget exceeded" in (translated[1] or ""):
+        # each tier checks the budget where it can (the translation: where a loop closes); both
+        # name a position and the same call sites
+        assert interpreted[1] == translated[1] and (translated[2] is None) == (interpreted[2] is None)
+        assert translated[3][1:] == interpreted[3][1:]
+        return translated
     assert translated == interpreted
     return translated
 
