@@ -31,6 +31,15 @@ class NeighbourSource(Protocol):
         """(distance cm, azimuth rad in the receiver's frame), or None: not a neighbour."""
 
 
+def drain(subscriber):
+    """Every sample waiting on a channel subscriber, as (key, decoded msgpack or None if malformed)."""
+    while True:
+        sample = subscriber.try_recv()
+        if sample is None:
+            return
+        yield str(sample.key_expr), _decode(sample.payload.to_bytes())
+
+
 def _decode(payload: bytes):
     try:
         return msgpack.unpackb(payload, strict_map_key=False)
@@ -61,12 +70,8 @@ class PublishedPoses:
         self.poses[rid] = (tuple(pose), self.clock())
 
     def update(self) -> None:
-        while True:
-            sample = self._sub.try_recv()
-            if sample is None:
-                return
-            rid = _rid_of(str(sample.key_expr))
-            value = _decode(sample.payload.to_bytes())
+        for key, value in drain(self._sub):
+            rid = _rid_of(key)
             if rid is None or not (isinstance(value, list) and len(value) == 3 and all(map(_number, value))):
                 self.malformed += 1
                 continue
@@ -104,11 +109,7 @@ class Detections:
         self._sub = session.declare_subscriber(f"buzz/{swarm}/detections/{rid}", zenoh.handlers.RingChannel(64))
 
     def update(self) -> None:
-        while True:
-            sample = self._sub.try_recv()
-            if sample is None:
-                return
-            value = _decode(sample.payload.to_bytes())
+        for _, value in drain(self._sub):
             if not isinstance(value, dict):
                 self.malformed += 1
                 continue

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 
 from buzzpy.devices import LidarBase
-from buzzpy.hal.neighbours import _decode, _number
+from buzzpy.hal.neighbours import _number, drain
 
 
 class SensorFeed:
@@ -25,14 +25,9 @@ class SensorFeed:
         self.values: dict = {}
         self.malformed = 0
         self._sub = session.declare_subscriber(f"buzz/{swarm}/sensors/{rid}", zenoh.handlers.RingChannel(16))
-        self.lidar_seq_seen = None
 
     def update(self) -> None:
-        while True:
-            sample = self._sub.try_recv()
-            if sample is None:
-                return
-            value = _decode(sample.payload.to_bytes())
+        for _, value in drain(self._sub):
             if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
                 self.malformed += 1
                 continue

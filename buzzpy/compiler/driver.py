@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import sys
 import threading
+from typing import Callable
 
 from buzzpy.errors import CompileError, Span
 from buzzpy.bytecode.assembly import Assembly, assemble
@@ -66,8 +67,9 @@ def _with_deep_stack(fn, *args):
 MAX_NESTING = 2000     # brackets inside one another; far beyond any real script, and it compiles fast
 
 
-def check_nesting(text: str, file: str) -> None:
-    """A clear error, with its position, for brackets nested deeper than MAX_NESTING."""
+def scan_brackets(text: str, on_open: Callable[[int, int, int, str], None] | None = None) -> tuple[int, str | None]:
+    """(brackets left open, the quote of a string left open) at the end of ``text``, skipping
+    strings and comments; ``on_open(depth, line, col, line_text)`` is told of every opening."""
     depth, quote = 0, None
     for lineno, line in enumerate(text.splitlines(), 1):
         escaped = False
@@ -85,11 +87,20 @@ def check_nesting(text: str, file: str) -> None:
                 break
             elif ch in "({[":
                 depth += 1
-                if depth > MAX_NESTING:
-                    raise CompileError(f"Syntax error: more than {MAX_NESTING} brackets inside one another",
-                                       Span(file, lineno, col), line)
+                if on_open is not None:
+                    on_open(depth, lineno, col, line)
             elif ch in ")}]":
                 depth -= 1
+    return depth, quote
+
+
+def check_nesting(text: str, file: str) -> None:
+    """A clear error, with its position, for brackets nested deeper than MAX_NESTING."""
+    def opened(depth: int, lineno: int, col: int, line: str) -> None:
+        if depth > MAX_NESTING:
+            raise CompileError(f"Syntax error: more than {MAX_NESTING} brackets inside one another",
+                               Span(file, lineno, col), line)
+    scan_brackets(text, opened)
 
 
 def _compile_to_assembly(text: str, file: str) -> Assembly:

@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Callable
 
 from buzzpy.compiler import ast
-from buzzpy.compiler.driver import compile_source
+from buzzpy.compiler.driver import compile_source, scan_brackets
 from buzzpy.compiler.parse import parse
 from buzzpy.errors import BuzzRuntimeError, CompileError, Span
 from buzzpy.vm.values import Closure, NativeClosure, Table, to_text
@@ -34,27 +34,7 @@ continues the entry on the next line.
 
 def needs_more(text: str) -> bool:
     """Whether an entry is unfinished: an open brace, bracket or parenthesis, or string."""
-    depth = 0
-    quote = None
-    escaped = False
-    for line in text.splitlines() or [""]:
-        for ch in line:
-            if quote:
-                if escaped:
-                    escaped = False
-                elif ch == "\\":
-                    escaped = True
-                elif ch == quote:
-                    quote = None
-                continue
-            if ch in "\"'":
-                quote = ch
-            elif ch == "#":
-                break
-            elif ch in "({[":
-                depth += 1
-            elif ch in ")}]":
-                depth -= 1
+    depth, quote = scan_brackets(text)
     return depth > 0 or quote is not None
 
 

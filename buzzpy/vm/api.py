@@ -188,9 +188,13 @@ class VM:
 
     # ------------------------------------------------------------ running
     def _execute(self, pc: int, lsyms: list) -> Any:
+        return self._host_call(execute, self, pc, lsyms)
+
+    def _host_call(self, fn: Callable, *args: Any) -> Any:
+        """Run ``fn(*args)`` as (or inside) a host call: its budget, and errors located."""
         self._enter()
         try:
-            return execute(self, pc, lsyms)
+            return fn(*args)
         except BuzzRuntimeError as err:
             self._attach_location(err)
             self.error = err
@@ -242,16 +246,8 @@ class VM:
         fn = self.translated(self._prelude_end)
         if fn is None:
             self._execute(self._prelude_end, self.top_locals)
-            return
-        self._enter()
-        try:
-            fn(self, self.top_locals)
-        except BuzzRuntimeError as err:
-            self._attach_location(err)
-            self.error = err
-            raise
-        finally:
-            self._host_calls -= 1
+        else:
+            self._host_call(fn, self, self.top_locals)
 
     def call(self, function: str | Closure | NativeClosure, *args: Any) -> Any:
         """Call a Buzz function by global name (or a closure) with Python or Buzz values."""
