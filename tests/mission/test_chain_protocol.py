@@ -145,3 +145,59 @@ def test_egalitarian_workers_reaching_the_zone_behind_a_neighbour_go_on_to_the_s
     assert g[1]["state"] == "seek"
     harness.run(10)
     assert g[1]["state"] == "beckon" and 1 in seek_calls
+
+
+def chain_of(h, alive):
+    """Following parents from every committed robot ends at the guide, through live robots only."""
+    g = {rid: r.vm.globals for rid, r in h.robots.items()}
+    for rid in alive:
+        seen = set()
+        while rid != 0:
+            assert rid in alive and rid not in seen, f"robot {rid} follows a dead or looping chain"
+            seen.add(rid)
+            rid = g[rid]["parent"]
+    return g
+
+
+def test_the_chain_forms_under_message_loss():
+    stand_ins = Stand_ins()
+    harness = graph_harness(compile_file(str(MISSION)), 1 + N_WORKERS, "full", seed=5, loss=0.2,
+                            setup=stand_ins.for_robot)
+    harness.run(1500)
+    assert harness.errors == []
+    g = chain_of(harness, set(range(1, N_WORKERS + 1)))
+    assert sorted(g[w]["slot"] for w in range(1, N_WORKERS + 1)) == list(range(1, N_WORKERS + 1))
+    assert all(g[rid]["chain_go"] == 1 for rid in g)
+
+
+def test_a_worker_lost_while_the_chain_forms_is_replaced_by_the_spare():
+    from buzzpy.sim.faults import Fault
+    stand_ins = Stand_ins()
+    n = N_WORKERS + 1                                   # one spare
+    harness = graph_harness(compile_file(str(MISSION)), 1 + n, "full", seed=3, setup=stand_ins.for_robot,
+                            faults=[Fault(1, 4.0, "kill")])   # the first elected (lowest cost), at step 40
+    harness.run(1500)
+    alive = set(range(2, n + 1))
+    g = chain_of(harness, {w for w in alive if harness.robots[w].vm.globals["state"] == "committed"})
+    committed = [w for w in alive if g[w]["state"] == "committed"]
+    assert len(committed) == N_WORKERS and all(g[rid]["chain_go"] == 1 for rid in alive | {0})
+
+
+def test_a_chain_member_that_dies_is_bypassed():
+    from buzzpy.sim.faults import Fault
+    stand_ins = Stand_ins()
+    harness = None
+
+    def setup(robot):
+        stand_ins.for_robot(robot)
+        robot.vm.register("follow", lambda rid, stop: None if rid in harness.down else 60.0)
+
+    harness = graph_harness(compile_file(str(MISSION)), 1 + N_WORKERS, "full", seed=3, setup=setup)
+    harness.run(700)                                    # the chain is complete and moving
+    g = {rid: r.vm.globals for rid, r in harness.robots.items()}
+    middle = next(w for w in g if w and g[w].get("slot") == 5)
+    behind = next(w for w in g if w and g[w].get("slot") == 6)
+    assert g[behind]["parent"] == middle
+    harness.pending.append((harness.step_count + 1, middle, "kill"))
+    harness.run(300)
+    assert g[behind]["parent"] == g[middle]["parent"]   # it follows the robot ahead of the dead one
