@@ -29,7 +29,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from buzzpy.experiments.store import ResultStore
+    from buzzpy.experiments.store import ResultStore, StoreError
     from buzzpy.experiments.sweep import SweepError, load
     from buzzpy.sim.scenario import ScenarioError
     try:
@@ -40,7 +40,7 @@ def run(args) -> int:
     output = args.output or f"{sweep.name}.parquet"
     try:
         store = ResultStore(output)
-    except RuntimeError as err:
+    except (RuntimeError, StoreError) as err:
         print(f"buzzpy sweep: {err}", file=sys.stderr)
         return 2
     except Exception as err:  # noqa: BLE001 - e.g. not a Parquet file

@@ -23,12 +23,30 @@ def _pyarrow():
     return pa, pq
 
 
+class StoreError(ValueError):
+    """A results path that cannot be used; nothing has been written to it."""
+
+
+REQUIRED_COLUMNS = ("run_id", "series", "seed", "status")   # what every sweep's rows have
+
+
 def read_rows(path: str) -> list[dict]:
-    """The rows of an existing results file, or [] when there is none yet."""
+    """The rows of an existing results file, or [] when there is none yet. A folder, a file
+    that is not Parquet, or the results of something else are refused, untouched."""
+    if os.path.isdir(path):
+        raise StoreError(f"'{path}' is a folder: give the results file's name (e.g. {path.rstrip('/')}/results.parquet)")
     if not os.path.exists(path):
         return []
     _, pq = _pyarrow()
-    return pq.read_table(path).to_pylist()
+    try:
+        table = pq.read_table(path)
+    except Exception as err:   # noqa: BLE001 - pyarrow's errors for a file that is not Parquet vary
+        raise StoreError(f"'{path}' is not a results file of buzzpy's ({err}); nothing was written") from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in table.column_names]
+    if missing:
+        raise StoreError(f"'{path}' holds other results (no {', '.join(missing)} column); "
+                         "give another file name, nothing was written")
+    return table.to_pylist()
 
 
 class ResultStore:

@@ -34,7 +34,17 @@ def test_bad_input_gets_a_clear_error(tmp_path):
     (tmp_path / "junk.parquet").write_bytes(b"not parquet")
     (tmp_path / "ok.toml").write_text(f'[base]\nscript = "x.bzz"\n')
     p = buzzpy("sweep", "ok.toml", "-o", "junk.parquet", cwd=tmp_path)
-    assert p.returncode == 2 and "cannot read the results file" in p.stderr
+    assert p.returncode == 2 and "is not a results file" in p.stderr
+    assert (tmp_path / "junk.parquet").read_bytes() == b"not parquet"          # untouched
+    (tmp_path / "out").mkdir()
+    p = buzzpy("sweep", "ok.toml", "-o", "out", cwd=tmp_path)
+    assert p.returncode == 2 and "'out' is a folder" in p.stderr
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    pq.write_table(pa.table({"x": [1, 2]}), tmp_path / "other.parquet")
+    p = buzzpy("sweep", "ok.toml", "-o", "other.parquet", cwd=tmp_path)
+    assert p.returncode == 2 and "holds other results" in p.stderr
+    assert pq.read_table(tmp_path / "other.parquet").to_pylist() == [{"x": 1}, {"x": 2}]   # nothing lost
     (tmp_path / "bad.bzz").write_text("function step() { x = \n")
     (tmp_path / "badscript.toml").write_text('[base]\nscript = "bad.bzz"\n')
     p = buzzpy("sweep", "badscript.toml", "--workers", "0", "-o", "b.parquet", cwd=tmp_path)

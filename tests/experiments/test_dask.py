@@ -11,6 +11,10 @@ from buzzpy.experiments.store import ResultStore, read_rows  # noqa: E402
 from buzzpy.experiments.sweep import load  # noqa: E402
 from tests.experiments import dying_task  # noqa: E402
 
+# A LocalCluster left with no worker and queued tasks once hung the suite: each test has a
+# timeout of its own (the runner closes its cluster in a finally).
+pytestmark = pytest.mark.timeout(180)
+
 
 def test_tiny_sweep_on_a_local_cluster(sweep_file, tmp_path):
     sweep = load(sweep_file)
