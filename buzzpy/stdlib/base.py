@@ -60,7 +60,7 @@ def base_foreach(vm, args):
     expect_argc(args, 2)
     t, f = _table_and_closure(args)
     for k, v in vm.table_items(t):
-        vm.call_closure(f, [k, v])
+        vm.callback(f, [k, v])
     return None
 
 
@@ -69,7 +69,7 @@ def base_map(vm, args):
     t, f = _table_and_closure(args)
     out = Table()
     for k, v in vm.table_items(t):
-        r = vm.call_closure(f, [k, v])
+        r = vm.callback(f, [k, v])
         if r is not None:
             out.d[k] = r
     return out
@@ -80,7 +80,7 @@ def base_reduce(vm, args):
     t, f = _table_and_closure(args)
     acc = args[3]
     for k, v in vm.table_items(t):
-        acc = vm.call_closure(f, [k, v, acc])
+        acc = vm.callback(f, [k, v, acc])
     return acc
 
 
@@ -89,7 +89,7 @@ def base_filter(vm, args):
     t, f = _table_and_closure(args)
     out = Table()
     for k, v in vm.table_items(t):
-        if is_true(vm.call_closure(f, [k, v])):
+        if is_true(vm.callback(f, [k, v])):
             out.d[k] = v
     return out
 

@@ -75,7 +75,7 @@ def io_fforeach(vm, args):
     if lines and lines[-1] == b"":
         lines.pop()  # the text after the last newline, if any, is a line too
     for raw in lines:
-        vm.call_closure(fn, [vm.new_string(raw.decode("latin-1"))])
+        vm.callback(fn, [vm.new_string(raw.decode("latin-1"))])
     _set_errno(vm, 0)
     return None
 

@@ -49,7 +49,7 @@ def neighbors_foreach(vm, args):
     expect_argc(args, 1)
     f = expect_closure(args[1])
     for rid, data in _entries(vm, args):
-        vm.call_closure(f, [rid, data])
+        vm.callback(f, [rid, data])
     return None
 
 
@@ -58,7 +58,7 @@ def neighbors_map(vm, args):
     f = expect_closure(args[1])
     if _poses(args) is None:
         return _result(vm, None)
-    return _result(vm, {rid: vm.call_closure(f, [rid, data]) for rid, data in _entries(vm, args)})
+    return _result(vm, {rid: vm.callback(f, [rid, data]) for rid, data in _entries(vm, args)})
 
 
 def neighbors_filter(vm, args):
@@ -66,7 +66,7 @@ def neighbors_filter(vm, args):
     f = expect_closure(args[1])
     if _poses(args) is None:
         return _result(vm, None)
-    return _result(vm, {rid: data for rid, data in _entries(vm, args) if is_true(vm.call_closure(f, [rid, data]))})
+    return _result(vm, {rid: data for rid, data in _entries(vm, args) if is_true(vm.callback(f, [rid, data]))})
 
 
 def neighbors_reduce(vm, args):
@@ -74,7 +74,7 @@ def neighbors_reduce(vm, args):
     f = expect_closure(args[1])
     acc = args[2]
     for rid, data in _entries(vm, args):
-        acc = vm.call_closure(f, [rid, data, acc])
+        acc = vm.callback(f, [rid, data, acc])
     return acc
 
 

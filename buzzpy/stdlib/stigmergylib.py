@@ -103,7 +103,7 @@ def vstig_foreach(vm, args):
     store = _store(vm, args[0])
     f = expect_closure(args[1])
     for key, entry in store.ordered():
-        vm.call_closure(f, [key, entry.data, entry.robot])
+        vm.callback(f, [key, entry.data, entry.robot])
     return None
 
 

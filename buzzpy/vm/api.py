@@ -273,6 +273,11 @@ class VM:
                 self.swarmstack.pop()
             self._host_calls -= 1
 
+    def callback(self, closure: Closure | NativeClosure, args: list) -> Any:
+        """A native calling back into Buzz (foreach, map, ...): it runs inside the call that
+        called the native, so it shares that call's budget and needs none of its own set-up."""
+        return self._invoke(closure, args)
+
     def _invoke(self, closure: Closure | NativeClosure, args: list) -> Any:
         if type(closure) is NativeClosure:
             try:
