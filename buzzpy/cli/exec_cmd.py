@@ -14,7 +14,8 @@ from buzzpy.errors import BuzzError, BuzzRuntimeError
 
 
 def add_arguments(p) -> None:
-    p.add_argument("file", help="a .bzz script (compiled in memory) or .bo bytecode (with its .bdb)")
+    p.add_argument("file", help="a .bzz script (compiled in memory), .bo bytecode (with its .bdb), "
+                   "or - for a script on standard input")
     p.add_argument("--robot-id", type=int, default=1, help="the robot id (default 1, as bzzrun)")
     p.add_argument("--max-instructions", type=int, default=None,
                    help="stop a call after this many instructions (default 100 million)")
@@ -36,11 +37,16 @@ def execute_file(path: str, stdout, stderr, robot_id: int = 1, max_instructions:
     if max_instructions:
         vm_args["max_instructions"] = max_instructions
     vm = VM(**vm_args)
-    if not os.path.exists(path):
+    if path == "-":
+        name = "<stdin>.bo"
+    elif not os.path.exists(path):
         stderr.write(f"buzzpy exec: cannot open '{path}': no such file\n")
         return 1
     try:
-        vm.load_file(path)
+        if path == "-":      # a script on standard input
+            vm.load_source(sys.stdin.buffer.read().decode("latin-1"), "<stdin>")
+        else:
+            vm.load_file(path)
         vm.run_script()
     except BuzzRuntimeError as err:
         out.flush()

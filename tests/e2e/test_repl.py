@@ -140,3 +140,10 @@ def test_a_terminal_swarm_session_stops_at_a_breakpoint(tmp_path):
         child.expect(pexpect.EOF)
     finally:
         child.close(force=True)
+
+
+def test_exec_reads_a_script_from_standard_input(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "buzzpy.cli.main", "exec", "-"], input="log(6 * 7)\nprint(1)\n",
+                          text=True, capture_output=True, timeout=60, cwd=tmp_path)
+    assert done.stdout.splitlines()[0] == "42" and done.returncode == 1
+    assert "<stdin>:2:6 : name error: 'print' is not defined" in done.stderr
