@@ -201,3 +201,40 @@ def test_a_chain_member_that_dies_is_bypassed():
     harness.pending.append((harness.step_count + 1, middle, "kill"))
     harness.run(300)
     assert g[behind]["parent"] == g[middle]["parent"]   # it follows the robot ahead of the dead one
+
+
+def test_a_chain_that_loses_its_leader_turns_round_behind_the_other_guide():
+    stand_ins = Stand_ins()
+    harness = None
+
+    def setup(robot):
+        stand_ins.for_robot(robot)
+        vm = robot.vm
+        vm.set_global("n_guides", 2)
+        if robot.rid == 1:                                  # a second guide, which finds nothing
+            vm.set_global("robot_type", "guide")
+            vm.set_global("radiation", {"detected": 0, "intensity": 0.0})
+        vm.register("follow", lambda rid, stop: None if rid in harness.down else 60.0)
+        vm.register("go_to", lambda x, y, speed=None: 0)   # the chain never arrives: it keeps moving
+
+    harness = graph_harness(compile_file(str(MISSION)), 2 + N_WORKERS, "full", seed=3, setup=setup)
+    g = {rid: r.vm.globals for rid, r in harness.robots.items()}
+    for _ in range(1500):
+        harness.step()
+        if g[0].get("state") == "lead" and g[1].get("state") == "committed":
+            break
+    assert g[0]["state"] == "lead" and g[1]["state"] == "committed"   # the left-out guide is at the end
+    harness.run(50)
+    harness.pending.append((harness.step_count + 1, 0, "kill"))
+    harness.run(int(g[2]["LEADER_TIMEOUT"]) + 100)
+    assert g[1]["state"] == "lead"
+    workers = [w for w in g if w >= 2]
+    head = next(w for w in workers if g[w]["slot"] == 1)
+    tail = next(w for w in workers if g[w]["slot"] == N_WORKERS)
+    assert g[tail]["parent"] == 1 and g[head]["parent"] != 0        # the chain follows the new leader
+    rid, seen = head, set()
+    while rid != 1:                                         # from the old head back to the new leader
+        assert rid in workers and rid not in seen
+        seen.add(rid)
+        rid = g[rid]["parent"]
+    assert seen == set(workers)
