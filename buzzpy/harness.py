@@ -25,7 +25,7 @@ class SwarmHarness:
                  max_instructions: int | None = None, setup: Callable[[Robot], None] | None = None,
                  faults: list | None = None, step_hz: float = 10.0):
         self.medium = medium
-        # faults (buzzpy.sim.faults.Fault: robot, at_s, kind) at the step their time falls in
+        # faults (buzzpy.faults.Fault: robot, at_s, kind) at the step their time falls in
         self.pending = sorted(((max(1, math.ceil(f.at_s * step_hz - 1e-9)), f.robot, f.kind) for f in faults or []))
         self.faults_applied: list[dict] = []
         self.down: set[int] = set()      # killed: no step, no packet

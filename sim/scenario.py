@@ -57,6 +57,15 @@ class Scenario:
     noise: dict = field(default_factory=dict)   # proximity_m, ultrasound_m, beacon_db, lidar_m, pose_m
     faults: tuple = ()                          # sim/faults.py: Fault(robot, at_s, kind), [[faults]] in TOML
 
+    def __post_init__(self) -> None:
+        # faults arrive as TOML tables or Fault objects: always Fault objects from here on
+        from buzzpy.faults import Fault
+        try:
+            faults = tuple(Fault.from_dict(f) if isinstance(f, dict) else f.checked() for f in self.faults)
+        except ValueError as err:
+            raise ScenarioError(str(err)) from None
+        object.__setattr__(self, "faults", faults)
+
     @property
     def dt_s(self) -> float:
         return 1.0 / self.step_hz
@@ -79,16 +88,9 @@ class Scenario:
             problems.append("placement must be 'home' or 'random'")
         if self.latency_steps < 1:
             problems.append("latency_steps must be at least 1")
-        from buzzpy.sim.faults import Fault
-        try:
-            faults = tuple(Fault.from_dict(f) if isinstance(f, dict) else f.checked() for f in self.faults)
-        except ValueError as err:
-            problems.append(str(err))
-        else:
-            robots = self.guides + self.workers
-            problems += [f"fault on robot {f.robot}, but the robots are 0..{robots - 1}" for f in faults
-                         if not 0 <= f.robot < robots]
-            object.__setattr__(self, "faults", faults)
+        robots = self.guides + self.workers
+        problems += [f"fault on robot {f.robot}, but the robots are 0..{robots - 1}" for f in self.faults
+                     if not 0 <= f.robot < robots]
         if problems:
             raise ScenarioError("; ".join(problems))
         return self
@@ -96,7 +98,7 @@ class Scenario:
     def to_dict(self) -> dict:
         d = asdict(self)
         d["arena"] = asdict(self.arena)
-        d["faults"] = [asdict(f) if not isinstance(f, dict) else f for f in self.faults]
+        d["faults"] = [asdict(f) for f in self.faults]
         return d
 
     @classmethod

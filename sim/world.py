@@ -22,7 +22,7 @@ from buzzpy.sim.arena import Arena
 from buzzpy.sim.arenas import build
 from buzzpy.sim.comms import RangeMedium
 from buzzpy.sim.devices import sim_devices
-from buzzpy.sim.faults import Fault, FaultInjector
+from buzzpy.sim.faults import FaultInjector
 from buzzpy.sim.metrics import CoverageReporter, NeighbourReporter
 from buzzpy.sim.physics import Physics
 from buzzpy.sim.robots import KINDS, RADIUS_M, RobotKind
@@ -144,8 +144,7 @@ class World:
         self.neighbours = NeighbourReporter(self)
         self.reporters: list = [Trajectories(), self.coverage, self.neighbours]
         # objects with before_control(world): run after sensing, before the robots' steps
-        self.faults = FaultInjector([Fault.from_dict(f) if isinstance(f, dict) else f for f in scenario.faults],
-                                    set(self.rids))
+        self.faults = FaultInjector(list(scenario.faults), set(self.rids))
         self.hooks: list = [self.faults] if scenario.faults else []
         self._readings = self._sense()
         self.started = False

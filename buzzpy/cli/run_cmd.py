@@ -93,7 +93,7 @@ def run_harness(args) -> int:
     args.loss = 0.0 if args.loss is None else args.loss
     args.latency = 1 if args.latency is None else args.latency
     try:
-        from buzzpy.sim.faults import Fault
+        from buzzpy.faults import Fault
         faults = [Fault.parse(f) for f in args.fault]
     except ValueError as err:
         print(f"buzzpy run: {err}", file=sys.stderr)
@@ -178,7 +178,7 @@ def build_scenario(args):
     if args.latency is not None:
         changes["latency_steps"] = args.latency
     if args.fault:
-        from buzzpy.sim.faults import Fault
+        from buzzpy.faults import Fault
         changes["faults"] = tuple(scenario.faults) + tuple(Fault.parse(f) for f in args.fault)
     scenario = scenario.with_changes(**changes)
     if not scenario.script:

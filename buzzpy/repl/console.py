@@ -77,7 +77,7 @@ class Console:
         self.count += 1
         name = f"<repl {self.count}>"
         self.texts[name] = text.splitlines()
-        frame = getattr(self.target, "paused_frame", lambda: None)()
+        frame = self.target.paused_frame()
         if frame is not None:
             shown = self._evaluate_in_frame(text, name, *frame)
             if shown is not None:

@@ -21,7 +21,7 @@ from buzzpy.repl.targets import _builtins
 from buzzpy.swarm.messages import TYPE_NAMES
 from buzzpy.vm.debug import BREAKABLE, Frame, frames_of
 from buzzpy.vm.codes import BREAK
-from buzzpy.vm.values import NativeClosure, to_text
+from buzzpy.vm.values import NativeClosure
 
 SWARM_HELP = """
 Swarm commands:
@@ -42,12 +42,9 @@ class SwarmTarget:
     def __init__(self, robots: Callable[[], dict], advance: Callable[[], None], step_count: Callable[[], int]):
         self.robots, self.advance, self.step_count = robots, advance, step_count
         self.current = min(robots()) if robots() else 0
-        self.paused_vm = None
-        self.paused_frame_of: Callable | None = None   # set by the debugger
+        self.debugger: "Debugger | None" = None   # set by attach()
 
     def vm(self):
-        if self.paused_vm is not None and self.paused_vm.robot_id == self.current:
-            return self.paused_vm
         robot = self.robots().get(self.current)
         return robot.vm if robot is not None else None
 
@@ -60,14 +57,13 @@ class SwarmTarget:
         return f"robot {self.current} @ step {self.step_count()}"
 
     def after_entry(self) -> None:
-        pass
+        """An entry extends a robot's VM with code of its own: breakpoints go into that copy too."""
+        if self.debugger is not None:
+            self.debugger.rearm()
 
     def paused_frame(self) -> tuple[list[str], list] | None:
-        """(local names, local values) of the frame a robot is stopped in, when it is the
-        current robot."""
-        if self.paused_frame_of is None or self.paused_vm is None or self.paused_vm.robot_id != self.current:
-            return None
-        return self.paused_frame_of()
+        """(local names, local values) of the frame the current robot is stopped in, if it is."""
+        return self.debugger.paused_locals(self.current) if self.debugger is not None else None
 
     def reset(self) -> None:
         raise ValueError("a swarm cannot be reset from here: leave and start it again")
@@ -89,6 +85,7 @@ class Debugger:
         self._worker: threading.Thread | None = None
         self.paused_at: tuple | None = None    # (vm, frames)
         self._patched: dict[int, object] = {}  # id(decoded) -> decoded with our BREAKs
+        self._translate = {rid: r.vm.translate for rid, r in target.robots().items()}   # as they were
 
     def commands(self) -> dict:
         return {"step": self.step, "robot": self.robot, "break": self.set_break, "clear": self.clear,
@@ -123,7 +120,6 @@ class Debugger:
         if self._paused.is_set():
             vm, frames = self.paused_at
             self.target.current = vm.robot_id
-            self.target.paused_vm = vm
             here = frames[-1].where if frames else None
             return [f"robot {vm.robot_id} stopped at {here} (breakpoint), in step {self.target.step_count()}"]
         self._worker = None
@@ -133,7 +129,6 @@ class Debugger:
         if self.paused_at is None:
             return ["no robot is stopped"]
         self.paused_at = None
-        self.target.paused_vm = None
         self._paused.clear()
         self._resume.set()
         return self._wait()
@@ -189,7 +184,7 @@ class Debugger:
         for rid, robot in self.target.robots().items():
             vm = robot.vm
             vm.debugger = self if active else None
-            vm.translate = not active and vm.translate_default
+            vm.translate = not active and self._translate[rid]
             if not active:
                 continue
             decoded = vm.decoded
@@ -211,13 +206,17 @@ class Debugger:
         self.target.current = rid
         return []
 
-    def paused_locals(self) -> tuple[list[str], list] | None:
-        if self.paused_at is None:
+    def paused_locals(self, rid: int) -> tuple[list[str], list] | None:
+        """(slot names, values) of the frame robot ``rid`` is stopped in, None if it is not."""
+        if self.paused_at is None or self.paused_at[0].robot_id != rid:
             return None
         vm, frames = self.paused_at
-        frame = frames[-1]
-        names = vm.local_names(frame)
-        return names + [f"local{i}" for i in range(len(names), len(frame.locals))], frame.locals
+        return _slot_names(vm, frames[-1]), frames[-1].locals
+
+    def rearm(self) -> None:
+        """After a VM's code changed (an entry, a watch): its breakpoints and trace again."""
+        if self.breakpoints or self.traced is not None:
+            self._arm()
 
     def stack(self, arg: str) -> list[str]:
         if self.paused_at is None:
@@ -225,9 +224,7 @@ class Debugger:
         vm, frames = self.paused_at
         lines = [f"robot {vm.robot_id}, outermost first:"]
         for frame in frames:
-            names = vm.local_names(frame) if hasattr(vm, "local_names") else []
-            names = names + [f"local{i}" for i in range(len(names), len(frame.locals))]
-            names[0:1] = ["self"]
+            names = ["self"] + _slot_names(vm, frame)[1:]
             shown = ", ".join(f"{n} = {_show(v)}" for n, v in zip(names, frame.locals))
             lines.append(f"  {frame.where}: {shown}")
         return lines
@@ -255,8 +252,7 @@ class Debugger:
         if (robot.rid, k) not in self._watch_fns:
             vm.extend(compile_source(f"function {name}() {{ return ({expr}) }}\n", "<watch>"))
             self._watch_fns[(robot.rid, k)] = name
-            if vm.debugger is not None:
-                self._arm()
+            self.rearm()
         try:
             return _show(vm.call(name))
         except BuzzRuntimeError as err:
@@ -278,6 +274,12 @@ class Debugger:
         else:
             lines.append("sent nothing")
         return lines
+
+
+def _slot_names(vm, frame: Frame) -> list[str]:
+    """A frame's local slot names where the compiler kept them, ``localN`` for the rest."""
+    names = vm.local_names(frame)
+    return names + [f"local{i}" for i in range(len(names), len(frame.locals))]
 
 
 def _describe(decoder, vm, packet: bytes, lead: str, where: str) -> list[str]:
@@ -327,14 +329,9 @@ def _unpatch(decoded) -> None:
 
 
 def attach(target: SwarmTarget, output: Callable[[str], None] = print) -> Console:
-    debugger = Debugger(target, output)
-    for robot in target.robots().values():
-        robot.vm.translate_default = robot.vm.translate
+    debugger = target.debugger = Debugger(target, output)
     console = Console(target, debugger.commands(), SWARM_HELP)
     console.debugger = debugger
-    target.paused_frame_of = debugger.paused_locals
-    # an entry extends a robot's VM with code of its own: breakpoints go into that copy too
-    target.after_entry = lambda: debugger._arm() if debugger.breakpoints or debugger.traced is not None else None
     return console
 
 

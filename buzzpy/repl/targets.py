@@ -43,5 +43,8 @@ class SingleVM:
     def after_entry(self) -> None:
         pass
 
+    def paused_frame(self) -> None:
+        return None      # a lone VM is never stopped inside a call
+
     def reset(self) -> None:
         self._vm = self._fresh()

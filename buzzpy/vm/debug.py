@@ -6,18 +6,10 @@ breakpoint (then the robots run in the interpreter, whose BREAK instruction call
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable
 
 from buzzpy.errors import BuzzRuntimeError, Span
 from buzzpy.vm.codes import *  # noqa: F401,F403 (the instruction numbers)
-
-_PUSH_ONE = {PUSHNIL, PUSHF, PUSHI, PUSHS, PUSHCN, PUSHCC, PUSHL, LLOAD, PUSHT, PUSHS_RUNTIME}
-_BINARY = {ADD, SUB, MUL, DIV, MOD, POW, LAND, LOR, BAND, BOR, LSHIFT, RSHIFT, EQ, NEQ, GT, GTE, LT, LTE}
-# (values popped, values pushed) of the instructions whose effect does not depend on an argument
-_EFFECT = {**{op: (0, 1) for op in _PUSH_ONE}, **{op: (2, 1) for op in _BINARY},
-           UNM: (1, 1), LNOT: (1, 1), BNOT: (1, 1), GLOAD: (1, 1), GSTORE: (2, 0), TPUT: (3, 0),
-           TGET: (2, 1), LSTORE: (1, 0), LREMOVE: (0, 0), POP: (1, 0), JUMPZ: (1, 0), JUMPNZ: (1, 0), NOP: (0, 0)}
-
+from buzzpy.vm.translate import stack_effect
 
 def producer(raw: list, index: int, depth: int) -> int | None:
     """The instruction that pushed the value ``depth`` places below the top of the stack
@@ -29,11 +21,12 @@ def producer(raw: list, index: int, depth: int) -> int | None:
             argc = raw[j - 1][1] if j and raw[j - 1][0] == PUSHI else None
             if argc is None:
                 return None
-            pops, pushes = argc + 3, 1
-        elif op in _EFFECT:
-            pops, pushes = _EFFECT[op]
+            pops, pushes = argc + 3, 1     # the count, the arguments, the closure, the self slot
+        elif op in (JUMP, RET0, RET1, DONE):
+            return None          # control came from elsewhere: the walk cannot tell
         else:
-            return None          # a jump, return or dup: the walk cannot tell
+            need, delta = stack_effect(op)
+            pops, pushes = need, need + delta
         if depth < pushes:
             return j
         depth += pops - pushes
@@ -68,7 +61,6 @@ def _a(noun: str) -> str:
     return ("an " if noun[0] in "aeiou" else "a ") + noun
 
 
-
 # ---------------------------------------------------------------- breakpoints
 @dataclass
 class Frame:
@@ -77,44 +69,6 @@ class Frame:
     where: Span | None
     locals: list
     offset: int = -1     # the bytecode offset it is at
-
-
-class Breakpoints:
-    """Breakpoints on source lines, for every VM running one decoded program.
-
-    Setting one replaces the first instruction of that line with ``BREAK`` (in the shared
-    decoded code; translation is then off for the VMs, see ``VM.debugger``); the
-    interpreter calls ``hit`` and then runs the original instruction."""
-
-    def __init__(self, on_hit: Callable[[Any, int, list, list], None]):
-        self.on_hit = on_hit
-        self.lines: dict[tuple[str, int], int] = {}    # (file, line) -> instruction index
-
-    def add(self, decoded, debug: dict, file: str, line: int) -> int:
-        """Break at FILE:LINE; returns the instruction index (ValueError when no code is there)."""
-        candidates = sorted(decoded.index_of[off] for off, span in debug.items()
-                            if span and span.line == line and _same_file(span.file, file) and off in decoded.index_of)
-        for index in candidates:
-            op, arg = decoded.code[index]
-            if op in BREAKABLE:
-                decoded.code[index] = (BREAK, (op, arg))
-                self.lines[(file, line)] = index
-                return index
-            if op == BREAK:
-                return index
-        raise ValueError(f"no code at {file}:{line}")
-
-    def clear(self, decoded) -> None:
-        for index in self.lines.values():
-            op, arg = decoded.code[index]
-            if op == BREAK:
-                decoded.code[index] = arg
-        self.lines.clear()
-
-
-def _same_file(a: str, b: str) -> bool:
-    import os
-    return a == b or os.path.basename(a) == os.path.basename(b)
 
 
 # What BREAK can stand in front of: the instructions a statement's line starts with.

@@ -206,7 +206,7 @@ def _leaders(code: list, entry: int) -> set[int]:
                 leaders.add(i + 1)
             elif op == RET0 or op == RET1 or op == DONE:
                 break
-            elif not (op in _PUSHES or op in _BINARY or op in _OTHER_OPS):  # done, nop, unknown
+            elif not (op in _PUSHES or op in _BINARY or op in _OTHER_OPS):  # nop, unknown
                 raise Untranslatable(f"instruction {op} at {i}")
             i += 1
     return leaders
@@ -231,32 +231,37 @@ def _argc(code: list, i: int, start: int) -> int:
     return code[i - 1][1]
 
 
+def stack_effect(op: int) -> tuple[int, int]:
+    """(values the instruction needs on the stack, change of the depth), for every instruction
+    but the calls (whose effect depends on their argument count)."""
+    if op in _PUSHES:
+        return 0, 1
+    if op == DUP:
+        return 1, 1
+    if op in _BINARY or op == TGET:
+        return 2, -1
+    if op in (UNM, LNOT, BNOT, GLOAD, RET1):
+        return 1, 0
+    if op in (POP, LSTORE, JUMPZ, JUMPNZ):
+        return 1, -1
+    if op == GSTORE:
+        return 2, -2
+    if op == TPUT:
+        return 3, -3
+    return 0, 0     # JUMP, RET0, DONE, LREMOVE, NOP
+
+
 def _effect(code: list, i: int, start: int, depth: int) -> int:
     """The stack depth after instruction ``i``, or Untranslatable where it would underflow."""
     op, arg = code[i]
-    if op in _PUSHES:
-        need, delta = 0, 1
-    elif op == DUP:
-        need, delta = 1, 1
-    elif op in _BINARY or op == TGET:
-        need, delta = 2, -1
-    elif op in (UNM, LNOT, BNOT, GLOAD, RET1):
-        need, delta = 1, 0
-    elif op in (POP, LSTORE, JUMPZ, JUMPNZ):
-        need, delta = 1, -1
-    elif op == GSTORE:
-        need, delta = 2, -2
-    elif op == TPUT:
-        need, delta = 3, -3
-    elif op in (CALLC, CALLS):
+    if op in (CALLC, CALLS):
         argc = _argc(code, i, start)
         below = depth - 1  # after popping the count
         if argc < 0 or argc + 1 > below:
             raise Untranslatable(f"call at {i} without its arguments")
         removed = argc + 1 + (1 if below >= argc + 2 else 0)  # args, closure, the self slot
         return below - removed + 1
-    else:  # JUMP, RET0, DONE, LREMOVE
-        need, delta = 0, 0
+    need, delta = stack_effect(op)
     if depth < need:
         raise Untranslatable(f"stack underflow at {i}")
     return depth + delta
