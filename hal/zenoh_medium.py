@@ -26,13 +26,12 @@ import struct
 from collections import Counter
 from typing import Iterable
 
-from buzzpy.robot import Delivery
+from buzzpy.robot import OVERSIZE_MARGIN, Delivery
 from buzzpy.swarm.packet import header
 
 VERSION = 0x42
 FLAG_SIGNED = 0x01
 TAG_BYTES = 16
-MARGIN_BYTES = 64          # what an oversized packet may exceed the budget by before it is dropped
 _HEAD = struct.Struct(">BBI")
 
 
@@ -93,7 +92,7 @@ class Envelopes:
     def __init__(self, swarm: str, key: bytes | None = None, accepted: set[int] | None = None,
                  budget: int = 500):
         self.swarm, self.key, self.accepted = swarm, key, accepted
-        self.max_bytes = _HEAD.size + TAG_BYTES + budget + MARGIN_BYTES
+        self.max_bytes = _HEAD.size + TAG_BYTES + budget + OVERSIZE_MARGIN
         self.stats: Counter = Counter()
 
     def open(self, data: bytes) -> tuple[int, bytes] | None:

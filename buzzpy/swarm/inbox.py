@@ -12,9 +12,9 @@ from typing import Any
 
 from buzzpy.errors import BuzzRuntimeError
 from buzzpy.swarm.messages import (BROADCAST, SWARM_JOIN, SWARM_LEAVE, SWARM_LIST, VSTIG_PUT, VSTIG_QUERY,
-                                   Message, VstigEntryMessage)
+                                   Message, VstigEntryMessage, newer)
 from buzzpy.stdlib.base import clone_value
-from buzzpy.swarm.state import Entry, Membership, Stigmergy, SwarmState, newer
+from buzzpy.swarm.state import Entry, Membership, Stigmergy, SwarmState
 from buzzpy.vm.values import Table
 
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from buzzpy.swarm.counters import TrafficCounters
-from buzzpy.swarm.messages import newer  # noqa: F401 (stigmergy timestamps, used by inbox)
+from buzzpy.swarm.messages import VSTIG_PUT, VstigEntryMessage
 from buzzpy.swarm.outqueue import OutQueue
 
 LIST_PERIOD = 10      # steps between swarm-list announcements
@@ -88,7 +88,6 @@ class SwarmState:
         entry this robot holds. A PUT lost on the air is not resent by anyone, so each robot
         re-announces what it holds in its packets' idle bytes: under loss every entry reaches
         every robot in the end, and nothing queued is ever delayed by it."""
-        from buzzpy.swarm.messages import VSTIG_PUT, VstigEntryMessage
         picked, refilled = [], False
         count = self.repairs_per_step
         while len(picked) < count:

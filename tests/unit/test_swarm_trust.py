@@ -9,7 +9,7 @@ from buzzpy.robot import Delivery, Robot
 from buzzpy.swarm.codec import encode_message
 from buzzpy.swarm.messages import VSTIG_PUT, VstigEntryMessage
 from buzzpy.swarm.packet import MAX_CACHED, PacketDecoder, header
-from buzzpy.swarm.state import newer
+from buzzpy.swarm.messages import newer
 
 SCRIPT = ("s = stigmergy.create(1)\nfunction step() { if (write != nil) { s.put('k', write) write = nil } "
           "seen = s.get('k') }\n")
