@@ -56,12 +56,10 @@ def _table(name: str, values: dict) -> list[str]:
 
 
 class HardwareInTheLoop:
-    def __init__(self, scenario: Scenario, swarm: str = "hil", seed_endpoint: str = DEFAULT_SEED,
-                 log=print):
+    def __init__(self, scenario: Scenario, swarm: str = "hil", seed_endpoint: str = DEFAULT_SEED):
         self.scenario = scenario
         self.swarm = swarm
         self.seed_endpoint = seed_endpoint
-        self.log = log
         self.program = compile_file(scenario.script)
         self.world = World(scenario, self.program)       # its VMs never run: the robots run elsewhere
         self.mission = MissionHost(MissionParams(workers_needed=int(scenario.params.get("workers_needed", 10))))

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import signal
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 from buzzpy import publish
@@ -36,20 +36,6 @@ class HostClock:
 
     def now(self) -> float:
         return time.monotonic() - self.started
-
-
-class NoRangers:
-    """A robot without a base (a bench test): nothing is ever in range."""
-
-    def __init__(self, n: int, max_m: float):
-        self.angles = [0.0] * n
-        self.max_m = max_m
-
-    def distances(self) -> list[float]:
-        return [math.inf] * len(self.angles)
-
-    def buzz_rows(self):
-        return [math.inf] * len(self.angles), None
 
 
 class StillOdometry:
@@ -87,7 +73,6 @@ class HostStats:
     steps: int = 0
     overruns: int = 0
     worst_step_s: float = 0.0
-    log: list = field(default_factory=list)
 
 
 class RobotHost:
@@ -110,10 +95,10 @@ class RobotHost:
         port = config.base.get("port", "none")
         self.base = None if port in (None, "none") else SerialBase(port, config.base.get("timeout_s", 0.5),
                                                                     config.base.get("baudrate", 115200))
-        self.devices, self.odometry = self._devices()
+        self.devices = self._devices()
         self.pose_mode = nb.get("pose", "odometry")
         self.own_pose = OwnPose(tuple(float(v) for v in nb.get("start", (0.0, 0.0, 0.0))),
-                                self.odometry if self.pose_mode == "odometry" else StillOdometry())
+                                self.devices.odometry if self.pose_mode == "odometry" else StillOdometry())
         self.robot = Robot(rid, program, output=self._log, budget=config.budget_bytes, warning=self._log)
         vm = self.robot.vm
         publish.install(vm, config.kind, self.devices.wheels, config.params, self._log)
@@ -129,19 +114,15 @@ class RobotHost:
     def _devices(self):
         c = self.config
         wheels = DriveCommand(c.max_speed_mps)
-        if self.base is not None:
-            odometry = BaseOdometry(self.base, float(c.neighbours.get("start", (0, 0, 0))[2]))
-            proximity, ultrasound = BaseRangers(self.base, False), BaseRangers(self.base, True)
-        else:
-            odometry, proximity, ultrasound = StillOdometry(), NoRangers(8, 0.25), NoRangers(5, 2.0)
+        odometry = (BaseOdometry(self.base, float(c.neighbours.get("start", (0, 0, 0))[2]))
+                    if self.base is not None else StillOdometry())
         guide = c.kind == "guide"
-        devices = Devices(
-            wheels=wheels, clock=HostClock(1.0 / c.rate_hz), proximity=proximity, ultrasound=ultrasound,
-            radiation=FeedRadiation(self.feed), beacon=FeedBeacon(self.feed),
-            compass=FeedCompass(self.feed, odometry), odometry=odometry,
+        return Devices(   # without a base (a bench test) the rangers see nothing
+            wheels=wheels, clock=HostClock(1.0 / c.rate_hz), proximity=BaseRangers(self.base, False),
+            ultrasound=BaseRangers(self.base, True), radiation=FeedRadiation(self.feed),
+            beacon=FeedBeacon(self.feed), compass=FeedCompass(self.feed, odometry), odometry=odometry,
             positioning=TopicPositioning(self.poses, c.id) if guide else None,
             lidar=FeedLidar(self.feed) if guide else None)
-        return devices, odometry
 
     def _mission_config(self) -> MissionConfig:
         m, c = self.config.mission, self.config
@@ -168,7 +149,7 @@ class RobotHost:
                 self.base_was_lost = self.base.lost
                 self._log("base silent: rangers report nothing" if self.base.lost else "base back")
         self.feed.update()
-        self.odometry.advance()
+        self.devices.odometry.advance()
         if isinstance(self.devices.lidar, FeedLidar):
             self.devices.lidar.step()
         if self.pose_mode != "positioning":

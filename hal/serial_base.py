@@ -85,15 +85,16 @@ class SerialBase:
 
 
 class BaseRangers(RangeRingBase):
-    """The base's proximity or ultrasound ring; nothing in range while the base is lost."""
+    """The base's proximity or ultrasound ring; nothing in range while the base is lost, or
+    when there is no base at all (``base=None``: a bench test)."""
 
-    def __init__(self, base: SerialBase, ultrasound: bool):
+    def __init__(self, base: SerialBase | None, ultrasound: bool):
         angles, max_m = (ULTRASOUND_ANGLES, ULTRASOUND_MAX_M) if ultrasound else (PROXIMITY_ANGLES, PROXIMITY_MAX_M)
         super().__init__(angles, max_m, with_values=not ultrasound)
         self.base, self.ultrasound = base, ultrasound
 
     def distances(self) -> list[float]:
-        frame = self.base.latest
+        frame = self.base.latest if self.base is not None else None
         if frame is None or self.base.lost:
             return [math.inf] * len(self.angles)
         return list(frame.ultrasound_m if self.ultrasound else frame.proximity_m)
