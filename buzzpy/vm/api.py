@@ -260,10 +260,9 @@ class VM:
         return self.call_closure(closure, [self.to_buzz(a) for a in args])
 
     def call_closure(self, closure: Closure | NativeClosure, args: list, swarm_id: int | None = None) -> Any:
-        """Call a closure with Buzz values; natives use this to call back into Buzz."""
-        if self._host_calls == 0:       # _enter(), inlined: foreach and map call this per element
-            self.budget_end = -1 if self.interrupted is not None else self.instructions + self.max_instructions
-        self._host_calls += 1
+        """Call a closure with Buzz values, as a host call of its own (message listeners, the
+        host's calls); natives calling back from inside a call use ``callback``."""
+        self._enter()
         if swarm_id is not None:
             self.swarmstack.append(swarm_id)
         try:
