@@ -26,7 +26,6 @@ SCRIPT = "function init() { s = stigmergy.create(1)  s.put(id, id * 10) }\nfunct
 def converge(n: int, loss: float, seed: int, rate: int, max_steps: int) -> tuple[int, int | None, float]:
     swarm = graph_harness(compile_source(SCRIPT, "put.bzz"), n, "line", loss=loss, seed=seed)
     for robot in swarm.robots.values():
-        robot.stigmergy_repair = rate > 0
         robot.swarm.repairs_per_step = rate
     held, done = 0, None
     for step in range(1, max_steps + 1):

@@ -20,7 +20,7 @@ and ``LidarBase`` derive the float32 ones for hosts that have only the first kin
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Protocol, Sequence, runtime_checkable
 
 from buzzpy.numeric import f32_many
@@ -165,9 +165,6 @@ class Devices:
     compass: Compass | None = None
     positioning: Positioning | None = None
     odometry: Odometry | None = None
-
-    def carried(self) -> list[str]:
-        return [f.name for f in fields(self) if getattr(self, f.name) is not None]
 
     def need(self, *names: str) -> None:
         """Fail clearly when a behaviour asks for a device this robot does not carry."""

@@ -49,7 +49,7 @@ class Robot:
                  budget: int = DEFAULT_BUDGET, rng_seed: int | None = None,
                  natives: dict[str, Callable] | None = None, max_instructions: int | None = None,
                  warning: Callable[[str], None] | None = None, decoder: PacketDecoder | None = None,
-                 max_memory: int | None = None, stigmergy_repair: bool = True):
+                 max_memory: int | None = None):
         vm_args = dict(robot_id=rid, output=output, rng_seed=rng_seed, warning=warning, max_memory=max_memory)
         if max_instructions:
             vm_args["max_instructions"] = max_instructions
@@ -62,7 +62,6 @@ class Robot:
             self.vm.register(name, fn)
         self.error: BuzzRuntimeError | None = None
         self.steps = 0
-        self.stigmergy_repair = stigmergy_repair   # re-announce stigmergy entries in idle bytes
         self.last_heard: list = []            # the last step's deliveries and packet (for debuggers)
         self.last_sent: bytes | None = None
 
@@ -109,8 +108,7 @@ class Robot:
         if self.error is not None:
             return None
         swarm.tick_list_timer()
-        packet = build_packet(vm, self.rid, swarm.out, swarm.counters, self.budget,
-                              swarm.repairs if self.stigmergy_repair else None)
+        packet = build_packet(vm, self.rid, swarm.out, swarm.counters, self.budget, swarm.repairs)
         self._guard(vm.maintain)      # collect dead strings, hold the memory limit
         self.last_sent = packet if self.error is None else None
         return self.last_sent

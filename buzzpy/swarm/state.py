@@ -12,7 +12,7 @@ from buzzpy.swarm.outqueue import OutQueue
 
 LIST_PERIOD = 10      # steps between swarm-list announcements
 MEMBER_TIMEOUT = 50   # steps after which a silent neighbour's memberships are forgotten
-REPAIRS_PER_STEP = 1  # stigmergy entries re-announced per step, in idle bytes only
+REPAIRS_PER_STEP = 1  # stigmergy entries re-announced per step, in idle bytes only (0: none)
 
 
 def djb2(s: str) -> int:
@@ -89,7 +89,7 @@ class SwarmState:
         re-announces what it holds in its packets' idle bytes: under loss every entry reaches
         every robot in the end, and nothing queued is ever delayed by it."""
         picked, refilled = [], False
-        count = self.repairs_per_step
+        count = self.repairs_per_step    # 0 turns repair off
         while len(picked) < count:
             if not self._repair_todo:
                 if refilled:

@@ -89,7 +89,7 @@ def test_lost_puts_are_repaired_under_loss_within_the_budget():
     def held(repair: bool) -> int:
         swarm = graph_harness(program, 20, "line", loss=0.2, seed=4, budget=100)
         for r in swarm.robots.values():
-            r.stigmergy_repair = repair
+            r.swarm.repairs_per_step = 1 if repair else 0
         swarm.run(400)
         assert all(r.counters.oversized_packets == 0 for r in swarm.robots.values())
         return sum(len(r.swarm.stigmergies[1].entries) for r in swarm.robots.values())
