@@ -126,6 +126,10 @@ class MissionHost:
         if self.channel is not None and world.steps % self.params.map_exchange_every == 0:
             self.channel.exchange_maps()
 
+    def guide_maps(self) -> dict[int, np.ndarray]:
+        """Each guide's occupancy grid (log-odds), by robot id: for recordings."""
+        return {rid: a.explorer.grid.logodds for rid, a in self.agents.items() if a.explorer is not None}
+
     # ------------------------------------------------------------ criteria
     def workers_in_zone(self, world) -> list[int]:
         pos = world.poses[:, :2]

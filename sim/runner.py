@@ -165,8 +165,10 @@ def build_world(scenario: Scenario, program, log=None) -> tuple[World, "Criteria
 
 def run_scenario(scenario: Scenario, program=None, log=None, criteria: Criteria | None = None,
                  progress: bool = False, render: str | None = None, video: str | None = None,
-                 wall_limit_s: float | None = None) -> dict:
-    """Run one scenario and return its record; optionally draw it and animate it."""
+                 wall_limit_s: float | None = None, recording: str | None = None,
+                 watch: tuple[str, ...] = ()) -> dict:
+    """Run one scenario and return its record; optionally draw it, animate it, and record
+    it for replay (``recording``: a .bzr path; ``watch``: globals kept besides the mission's)."""
     from buzzpy.compiler.driver import compile_file
     program = program or compile_file(scenario.script)
     world, host = build_world(scenario, program, log)
@@ -176,8 +178,22 @@ def run_scenario(scenario: Scenario, program=None, log=None, criteria: Criteria 
         from buzzpy.sim.view import FrameRecorder
         frames = FrameRecorder(every=max(1, int(scenario.step_hz)))
         world.reporters.append(frames)
-    outcome, wall = run_world(world, criteria, progress, wall_limit_s)
+    recorder = None
+    if recording:
+        from buzzpy.sim.recorder import DEFAULT_WATCH, RunRecorder
+        recorder = RunRecorder(world, recording, DEFAULT_WATCH + tuple(watch),
+                               maps=host.guide_maps if host is not None else None,
+                               zone_m=host.params.zone_m if host is not None else None)
+        world.reporters.append(recorder)
+    try:
+        outcome, wall = run_world(world, criteria, progress, wall_limit_s)
+    except BaseException:
+        if recorder is not None:
+            recorder.close()
+        raise
     result = record(world, outcome, wall, criteria)
+    if recorder is not None:
+        recorder.finish({"status": outcome.status, "reason": outcome.reason}, result)
     if render:
         from buzzpy.sim.view import render_png
         render_png(world, render, title=f"{world.arena.name}: {outcome.status} ({outcome.reason}), "

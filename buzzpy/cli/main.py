@@ -14,6 +14,7 @@ COMMANDS = {
     "exec": ("buzzpy.cli.exec_cmd", "run a script's top-level code on one robot, like the reference bzzrun"),
     "run": ("buzzpy.cli.run_cmd", "run a script on a swarm of robots"),
     "sweep": ("buzzpy.cli.sweep_cmd", "run a grid of missions x seeds in parallel (Dask), saving Parquet rows"),
+    "view": ("buzzpy.cli.view_cmd", "a recorded run (buzzpy run ... --record) as a replay page for the browser"),
     "report": ("buzzpy.cli.report_cmd", "plots and a Markdown report from a sweep's results"),
     "repl": ("buzzpy.cli.repl_cmd", "a Buzz prompt, alone or attached to a running swarm (debugger)"),
     "robot": ("buzzpy.cli.robot_cmd", "run a script on a real robot over Zenoh and a serial base"),

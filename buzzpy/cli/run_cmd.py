@@ -36,6 +36,9 @@ def add_arguments(p) -> None:
                      "(for the mission, by default SCRIPT-run.png)")
     sim.add_argument("--no-render", action="store_true", help="do not draw the mission's picture")
     sim.add_argument("--video", metavar="GIF", help="write an animation of the run")
+    sim.add_argument("--record", metavar="BZR", help="record the run for replay in the browser (buzzpy view BZR)")
+    sim.add_argument("--watch", action="append", default=[], metavar="NAME,...",
+                     help="globals to record besides the mission's state and mission (repeatable)")
     sim.add_argument("--no-progress", action="store_true", help="do not show progress on long runs")
     sim.add_argument("--debug", dest="debugger", action="store_true",
                      help="open the swarm debugger on the simulated swarm, before its first step")
@@ -139,6 +142,18 @@ def run_harness(args) -> int:
     return 1 if harness.errors else 0
 
 
+def watched_names(values: list[str], program) -> tuple[str, ...]:
+    """--watch a,b --watch c: the names, each one the script names (else it would record nil)."""
+    names = tuple(n.strip() for v in values for n in v.split(",") if n.strip())
+    bad = [n for n in names if not n.isidentifier()]
+    if bad:
+        raise ValueError(f"--watch wants global names, not {', '.join(map(repr, bad))}")
+    unknown = [n for n in names if n not in set(program.strings)]
+    if unknown:
+        raise ValueError(f"--watch: the script never names {', '.join(map(repr, unknown))}")
+    return names
+
+
 def parse_param(text: str):
     key, sep, raw = text.partition("=")
     if not sep or not key.isidentifier():
@@ -240,6 +255,7 @@ def run_simulation(args) -> int:
         scenario = build_scenario(args)
         program = compile_file(scenario.script)
         check_params(args, program)
+        watch = watched_names(args.watch, program)
     except (ScenarioError, ValueError) as err:
         print(f"buzzpy run: {err}", file=sys.stderr)
         return 2
@@ -261,7 +277,8 @@ def run_simulation(args) -> int:
         render = os.path.splitext(os.path.basename(scenario.script))[0] + "-run.png"
     try:
         result = run_scenario(scenario, program, log=log, progress=not args.no_progress and sys.stderr.isatty(),
-                              render=render, video=args.video)
+                              render=render, video=args.video, recording=args.record,
+                              watch=watch)
     except ValueError as err:  # e.g. no room for the robots in this arena
         print(f"buzzpy run: {err}", file=sys.stderr)
         return 2
@@ -270,6 +287,8 @@ def run_simulation(args) -> int:
         out.line(line)
     if render:
         out.line(f"picture of the run: {render}")
+    if args.record:
+        out.line(f"recording of the run: {args.record} (watch it with: buzzpy view {args.record})")
     out.flush()
     if args.json:
         with open(args.json, "w") as f:

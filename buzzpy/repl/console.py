@@ -15,7 +15,7 @@ from buzzpy.compiler import ast
 from buzzpy.compiler.driver import compile_source, scan_brackets
 from buzzpy.compiler.parse import parse
 from buzzpy.errors import BuzzRuntimeError, CompileError, Span
-from buzzpy.vm.values import Closure, NativeClosure, Table, to_text
+from buzzpy.vm.values import Closure, NativeClosure, Table, describe, to_text
 
 RESULT = "__repl__"
 HELP = """\
@@ -207,7 +207,7 @@ class Console:
         vm = self.target.vm()
         builtin = self.target.builtin_names()
         names = sorted(n for n in vm.globals if n not in builtin and n != RESULT)
-        return [f"{n} = {_show(vm.globals[n])}" for n in names] or ["(no globals)"]
+        return [f"{n} = {describe(vm.globals[n])}" for n in names] or ["(no globals)"]
 
     def stigmergy(self, arg: str) -> list[str]:
         from buzzpy.swarm.state import swarm_state
@@ -219,7 +219,7 @@ class Console:
                 continue
             lines.append(f"stigmergy {sid}: {len(stig.entries)} entries")
             for key, entry in stig.entries.items():
-                lines.append(f"  {_show(key)} = {_show(entry.data)}  (timestamp {entry.timestamp}, robot {entry.robot})")
+                lines.append(f"  {describe(key)} = {describe(entry.data)}  (timestamp {entry.timestamp}, robot {entry.robot})")
         return lines or ["(no stigmergy)" if wanted is None else f"(no stigmergy {wanted})"]
 
     def neighbours(self, arg: str) -> list[str]:
@@ -270,14 +270,4 @@ def _further(a: CompileError, b: CompileError) -> CompileError:
     key = lambda e: (e.span.line, e.span.col) if e.span else (0, 0)  # noqa: E731
     return b if key(b) > key(a) else a
 
-
-def _show(value) -> str:
-    """A value for :globals and :stig: tables with their entries (one level), else as log prints."""
-    if isinstance(value, Table):
-        items = list(value.d.items())
-        inner = ", ".join(f"{to_text(k)}: {to_text(v)}" for k, v in items[:8])
-        return "{" + inner + (", ..." if len(items) > 8 else "") + "}"
-    if isinstance(value, str):
-        return repr(value)
-    return to_text(value)
 

@@ -16,12 +16,12 @@ from typing import Callable
 
 from buzzpy.compiler.driver import compile_source
 from buzzpy.errors import BuzzError, BuzzRuntimeError
-from buzzpy.repl.console import Console, _show
+from buzzpy.repl.console import Console
 from buzzpy.repl.targets import _builtins
 from buzzpy.swarm.messages import TYPE_NAMES
 from buzzpy.vm.debug import BREAKABLE, Frame, frames_of
 from buzzpy.vm.codes import BREAK
-from buzzpy.vm.values import NativeClosure
+from buzzpy.vm.values import NativeClosure, describe
 
 SWARM_HELP = """
 Swarm commands:
@@ -225,7 +225,7 @@ class Debugger:
         lines = [f"robot {vm.robot_id}, outermost first:"]
         for frame in frames:
             names = ["self"] + _slot_names(vm, frame)[1:]
-            shown = ", ".join(f"{n} = {_show(v)}" for n, v in zip(names, frame.locals))
+            shown = ", ".join(f"{n} = {describe(v)}" for n, v in zip(names, frame.locals))
             lines.append(f"  {frame.where}: {shown}")
         return lines
 
@@ -254,7 +254,7 @@ class Debugger:
             self._watch_fns[(robot.rid, k)] = name
             self.rearm()
         try:
-            return _show(vm.call(name))
+            return describe(vm.call(name))
         except BuzzRuntimeError as err:
             return f"error: {err.message}"
 
@@ -290,7 +290,7 @@ def _describe(decoder, vm, packet: bytes, lead: str, where: str) -> list[str]:
     lines = [f"  {lead}robot {sender}{where}: {len(msgs)} messages" + (f", {bad} malformed" if bad else "")]
     for m in msgs:
         fields = {k: getattr(m, k) for k in m.__slots__ if k != "kind"}
-        lines.append(f"    {TYPE_NAMES[m.kind]} " + ", ".join(f"{k}={_show(v)}" for k, v in fields.items()))
+        lines.append(f"    {TYPE_NAMES[m.kind]} " + ", ".join(f"{k}={describe(v)}" for k, v in fields.items()))
     return lines
 
 

@@ -136,6 +136,12 @@ class PacketDecoder:
     def new_step(self) -> None:
         self._cache.clear()
 
+    def cached(self, data: bytes) -> tuple[int, list[Message], int] | None:
+        """This step's decoding of a packet if some robot decoded it already, else None.
+        For onlookers (a recorder) that must not register strings in any robot's VM."""
+        found = self._cache.get(data)
+        return None if isinstance(found, PacketError) else found
+
     def decode(self, vm, data: bytes) -> tuple[int, list[Message], int]:
         cached = self._cache.get(data)
         if cached is None:

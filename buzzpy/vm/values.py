@@ -141,3 +141,15 @@ def to_text(v: Any) -> str:
     if t is NativeClosure:
         return f"[c-closure @{v.fid}]"
     return f"[userdata @{id(v):#x}]"
+
+
+def describe(value: Any) -> str:
+    """A value for people reading state (the REPL, recordings): a table with its entries,
+    one level deep, a string quoted, anything else as ``log`` prints it."""
+    if isinstance(value, Table):
+        items = list(value.d.items())
+        inner = ", ".join(f"{to_text(k)}: {to_text(v)}" for k, v in items[:8])
+        return "{" + inner + (", ..." if len(items) > 8 else "") + "}"
+    if isinstance(value, str):
+        return repr(value)
+    return to_text(value)

@@ -1,0 +1,1 @@
+"""Run recordings (``.bzr``) and the browser page that replays them."""
