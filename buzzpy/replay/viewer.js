@@ -63,9 +63,9 @@ class Run {
     const k = (frame * this.n + i) * 3, p = this.poses, s = this.scale;
     return [p[k] / s[0], p[k + 1] / s[1], p[k + 2] / s[2]];
   }
-  led(frame, i) {
+  led(frame, i) {                                  // [step, robot, r, g, b] of the LEDs then, or null
     const list = this.leds[i], k = lastAtOrBefore(list, this.frames[frame]);
-    return k < 0 ? null : list[k].slice(2, 5);
+    return k < 0 ? null : list[k];
   }
   // The radio links at a frame: the last full set, then the frames' deltas up to this one.
   links(frame) {
@@ -166,6 +166,7 @@ class View {
     this.background = this.arenaImage();
     this.mapCanvas = document.createElement("canvas");
     this.mapKey = "";
+    this.kinds = [...new Set(run.robots.map((r) => r.kind))];
   }
   toScreen(x, y) { return [x * this.px, this.canvas.height - y * this.px]; }
   toWorld(sx, sy) { return [sx / this.px, (this.canvas.height - sy) / this.px]; }
@@ -221,6 +222,10 @@ class View {
     ctx.fillStyle = "#2ca02c";
     ctx.fillRect(hx - 5, hy - 5, 10, 10);
   }
+  // The hot loops read the pose array directly: no small arrays made per robot and frame
+  // (on a 3-hour run of 128 robots, their garbage caused pauses of 200 ms).
+  sx(frame, i) { return this.run.poses[(frame * this.run.n + i) * 3] / this.run.scale[0] * this.px; }
+  sy(frame, i) { return this.canvas.height - this.run.poses[(frame * this.run.n + i) * 3 + 1] / this.run.scale[1] * this.px; }
   drawLinks(frame) {
     const ctx = this.ctx, run = this.run;
     ctx.strokeStyle = "rgba(120, 60, 160, 0.35)";
@@ -229,8 +234,7 @@ class View {
     for (const code of run.links(frame)) {
       const a = code >>> 16, b = code & 0xffff;
       if (a >= run.n || b >= run.n) continue;
-      const [ax, ay] = this.toScreen(...run.pose(frame, a)), [bx, by] = this.toScreen(...run.pose(frame, b));
-      ctx.moveTo(ax, ay); ctx.lineTo(bx, by);
+      ctx.moveTo(this.sx(frame, a), this.sy(frame, a)); ctx.lineTo(this.sx(frame, b), this.sy(frame, b));
     }
     ctx.stroke();
   }
@@ -244,12 +248,13 @@ class View {
       const to = first + Math.floor((frame - first) * (g + 1) / groups);
       if (to <= from) continue;
       ctx.globalAlpha = 0.08 + 0.6 * (g + 1) / groups;
-      for (let i = 0; i < run.n; i++) {
-        ctx.strokeStyle = KIND_COLOURS[run.robots[i].kind] || "#444";
+      for (const kind of this.kinds) {             // one path per kind and age group
+        ctx.strokeStyle = KIND_COLOURS[kind] || "#444";
         ctx.beginPath();
-        for (let f = from; f <= to; f++) {
-          const [sx, sy] = this.toScreen(...run.pose(f, i));
-          if (f === from) ctx.moveTo(sx, sy); else ctx.lineTo(sx, sy);
+        for (let i = 0; i < run.n; i++) {
+          if (run.robots[i].kind !== kind) continue;
+          ctx.moveTo(this.sx(from, i), this.sy(from, i));
+          for (let f = from + 1; f <= to; f++) ctx.lineTo(this.sx(f, i), this.sy(f, i));
         }
         ctx.stroke();
       }
@@ -260,10 +265,11 @@ class View {
     const ctx = this.ctx, run = this.run, r = Math.max(4, (run.header.robot_radius_m || 0.07) * this.px);
     ctx.font = "10px sans-serif"; ctx.textAlign = "left"; ctx.textBaseline = "bottom";
     for (let i = 0; i < run.n; i++) {
-      const [x, y, yaw] = run.pose(frame, i), [sx, sy] = this.toScreen(x, y);
-      const led = run.led(frame, i), lit = led && (led[0] || led[1] || led[2]);
+      const sx = this.sx(frame, i), sy = this.sy(frame, i);
+      const yaw = run.poses[(frame * run.n + i) * 3 + 2] / run.scale[2];
+      const led = run.led(frame, i), lit = led && (led[2] || led[3] || led[4]);
       const kind = KIND_COLOURS[run.robots[i].kind] || "#444";
-      ctx.fillStyle = lit ? `rgb(${led[0]}, ${led[1]}, ${led[2]})` : kind;   // the LEDs, the kind as a ring
+      ctx.fillStyle = lit ? `rgb(${led[2]}, ${led[3]}, ${led[4]})` : kind;   // the LEDs, the kind as a ring
       ctx.strokeStyle = i === selected ? "#000" : kind;
       ctx.lineWidth = i === selected ? 3 : 2;
       ctx.beginPath(); ctx.arc(sx, sy, i === selected ? r + 2 : r, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
@@ -348,7 +354,8 @@ function show(v) {
 
 function panelHtml(run, i, frame) {
   const step = run.frames[frame], t = (s) => (s / run.hz).toFixed(1) + " s";
-  const [x, y, yaw] = run.pose(frame, i), led = run.led(frame, i) || [0, 0, 0], robot = run.robots[i];
+  const [x, y, yaw] = run.pose(frame, i), robot = run.robots[i];
+  const led = (run.led(frame, i) || [0, 0, 0, 0, 0]).slice(2, 5);
   const rows = (items) => items.length ? `<table>${items.join("")}</table>` : `<p class="none">none</p>`;
   let html = `<h2 id="robot-title">robot ${robot.id} (${robot.kind})</h2>
     <p id="robot-pose">x = ${x.toFixed(2)} m, y = ${y.toFixed(2)} m, heading ${(yaw * 180 / Math.PI).toFixed(0)}&deg;,
