@@ -59,8 +59,9 @@ def _table_and_closure(args):
 def base_foreach(vm, args):
     expect_argc(args, 2)
     t, f = _table_and_closure(args)
+    call = vm.caller(f)
     for k, v in vm.table_items(t):
-        vm.callback(f, [k, v])
+        call([k, v])
     return None
 
 
@@ -68,8 +69,9 @@ def base_map(vm, args):
     expect_argc(args, 2)
     t, f = _table_and_closure(args)
     out = Table()
+    call = vm.caller(f)
     for k, v in vm.table_items(t):
-        r = vm.callback(f, [k, v])
+        r = call([k, v])
         if r is not None:
             out.d[k] = r
     return out
@@ -79,8 +81,9 @@ def base_reduce(vm, args):
     expect_argc(args, 3)
     t, f = _table_and_closure(args)
     acc = args[3]
+    call = vm.caller(f)
     for k, v in vm.table_items(t):
-        acc = vm.callback(f, [k, v, acc])
+        acc = call([k, v, acc])
     return acc
 
 
@@ -88,8 +91,9 @@ def base_filter(vm, args):
     expect_argc(args, 2)
     t, f = _table_and_closure(args)
     out = Table()
+    call = vm.caller(f)
     for k, v in vm.table_items(t):
-        if is_true(vm.callback(f, [k, v])):
+        if is_true(call([k, v])):
             out.d[k] = v
     return out
 

@@ -48,8 +48,9 @@ def neighbors_count(vm, args):
 def neighbors_foreach(vm, args):
     expect_argc(args, 1)
     f = expect_closure(args[1])
+    call = vm.caller(f)
     for rid, data in _entries(vm, args):
-        vm.callback(f, [rid, data])
+        call([rid, data])
     return None
 
 
@@ -58,7 +59,8 @@ def neighbors_map(vm, args):
     f = expect_closure(args[1])
     if _poses(args) is None:
         return _result(vm, None)
-    return _result(vm, {rid: vm.callback(f, [rid, data]) for rid, data in _entries(vm, args)})
+    call = vm.caller(f)
+    return _result(vm, {rid: call([rid, data]) for rid, data in _entries(vm, args)})
 
 
 def neighbors_filter(vm, args):
@@ -66,15 +68,17 @@ def neighbors_filter(vm, args):
     f = expect_closure(args[1])
     if _poses(args) is None:
         return _result(vm, None)
-    return _result(vm, {rid: data for rid, data in _entries(vm, args) if is_true(vm.callback(f, [rid, data]))})
+    call = vm.caller(f)
+    return _result(vm, {rid: data for rid, data in _entries(vm, args) if is_true(call([rid, data]))})
 
 
 def neighbors_reduce(vm, args):
     expect_argc(args, 2)
     f = expect_closure(args[1])
     acc = args[2]
+    call = vm.caller(f)
     for rid, data in _entries(vm, args):
-        acc = vm.callback(f, [rid, data, acc])
+        acc = call([rid, data, acc])
     return acc
 
 

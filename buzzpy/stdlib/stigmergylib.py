@@ -102,8 +102,9 @@ def vstig_foreach(vm, args):
     expect_argc(args, 1)
     store = _store(vm, args[0])
     f = expect_closure(args[1])
+    call = vm.caller(f)
     for key, entry in store.ordered():
-        vm.callback(f, [key, entry.data, entry.robot])
+        call([key, entry.data, entry.robot])
     return None
 
 

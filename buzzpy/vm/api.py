@@ -277,6 +277,30 @@ class VM:
         called the native, so it shares that call's budget and needs none of its own set-up."""
         return self._invoke(closure, args)
 
+    def caller(self, closure: Closure | NativeClosure) -> Callable[[list], Any]:
+        """``callback`` for a native that calls one closure many times (foreach, map, reduce):
+        the closure's translation is looked up once, not at every element. The calls behave
+        as ``callback``'s: same results, errors, positions and depth limit."""
+        if type(closure) is not Closure or self.call_depth >= MAX_TRANSLATED_DEPTH:
+            return lambda args: self._invoke(closure, args)
+        target = self.decoded.index_of.get(closure.addr)
+        fn = self.translated(target) if target is not None else None
+        if fn is None:
+            return lambda args: self._invoke(closure, args)
+        actrec = closure.actrec
+
+        def call(args: list) -> Any:
+            self.call_depth += 1
+            try:
+                return fn(self, actrec + args)
+            except BuzzRuntimeError as err:
+                self._attach_location(err)
+                self.error = err
+                raise
+            finally:
+                self.call_depth -= 1
+        return call
+
     def _invoke(self, closure: Closure | NativeClosure, args: list) -> Any:
         if type(closure) is NativeClosure:
             try:

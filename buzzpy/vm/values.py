@@ -34,6 +34,13 @@ class Table:
         return len(self.d)
 
     def keys_in_order(self, string_id: Callable[[str], int]) -> list:
+        d = self.d
+        kinds = set(map(type, d))        # the common tables, all-int or all-string keys, sort in C
+        if kinds == {int} and min(d) >= 0:
+            return sorted(d, key=(10).__rmod__)
+        if kinds == {str}:
+            return sorted(d, key=lambda key: string_id(key) % 10)
+
         def bucket(key) -> int:
             t = type(key)
             if t is int:

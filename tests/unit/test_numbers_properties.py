@@ -71,8 +71,13 @@ keys = st.one_of(st.integers(-1000, 1000), st.floats(-1000, 1000, allow_nan=Fals
                  st.sampled_from(["a", "b", "c", "dd", "x", "id", "size"]))
 
 
-@settings(max_examples=200)
-@given(st.lists(st.tuples(keys, st.integers(0, 5)), max_size=30))
+# mixed keys, and the all-int and all-string tables that take the sort's fast paths
+key_kinds = st.sampled_from([keys, st.integers(-1000, 1000), st.integers(0, 10**6),
+                             st.sampled_from(["a", "b", "c", "dd", "x", "id", "size", "poses", "z1", "z2"])])
+
+
+@settings(max_examples=300)
+@given(key_kinds.flatmap(lambda k: st.lists(st.tuples(k, st.integers(0, 5)), max_size=30)))
 def test_table_iteration_is_bucket_then_insertion_order(writes):
     """A model of the reference's 10-bucket table: re-assignment moves a key to its bucket's end."""
     vm = VM()

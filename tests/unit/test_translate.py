@@ -261,3 +261,18 @@ def test_random_function_bodies_agree(body, at_a, at_b, last):
                                      "\tcallc", "\tpop"])
     program = Program.from_bo(assemble(read_basm(text, "body.basm")).to_bo())
     same_in_both_tiers(lambda vm: vm.load(program))
+
+
+@pytest.mark.parametrize("translate", [True, False])
+def test_an_error_in_a_foreach_closure_names_its_line_and_the_vm_stays_usable(translate):
+    vm = VM(translate=translate)
+    vm.load_source("t = {.a = 1, .b = 2}\n"
+                   "function bad() { foreach(t, function(k, v) {\n  x = v + nil\n }) }\n"
+                   "function deep(n) { if(n > 0) { foreach({.k = n}, function(k, v) { deep(v - 1) }) } return n }\n",
+                   "cb.bzz")
+    vm.run_script()
+    with pytest.raises(BuzzRuntimeError) as err:
+        vm.call("bad")
+    assert err.value.span.line == 3 and vm.call_depth == 0
+    assert vm.call("deep", 80) == 80            # callbacks nest past the translation's depth limit (120)
+    assert vm.call_depth == 0
