@@ -26,6 +26,7 @@ from buzzpy.behaviours.seeking import RadiationSeeker, toward
 from buzzpy.behaviours.sgba import FORWARD, SGBA, Params as SGBAParams, fuse, wrap
 from buzzpy.behaviours.trail import TrailFollower
 from buzzpy.devices import Devices
+from buzzpy.numeric import f32
 from buzzpy.vm.native import expect_int, expect_number
 from buzzpy.vm.values import Table
 
@@ -210,7 +211,7 @@ class MissionAgent:
         _, stop, distance, azimuth = target
         if distance <= stop:
             self._drive(0.0, 0.0)
-            return distance * 100.0
+            return f32(distance * 100.0)
         yaw = self.devices.compass.heading()
         bug = self.follower
         bug.wanted = wrap(yaw + azimuth)
@@ -230,7 +231,7 @@ class MissionAgent:
         else:
             v, w = toward(distance, azimuth, self._ranges(), stop)
         self._drive(v, w)
-        return distance * 100.0
+        return f32(distance * 100.0)
 
     def _follow(self, vm, args):
         """Keep ``stop_cm`` behind neighbour ``rid`` along the way it went (breadcrumbs
@@ -244,7 +245,7 @@ class MissionAgent:
             self._make_way(vm)    # close enough: wait, out of the parent's way
         else:
             self._drive(*self.trail.step(distance, self._ranges(), stop, azimuth))
-        return distance * 100.0
+        return f32(distance * 100.0)
 
     # ------------------------------------------------------------ workers
     def _yield_distance(self, vm) -> float | None:
@@ -307,7 +308,7 @@ class MissionAgent:
         return None     # the wheels are (0, 0) once arrived
 
     def _explored(self, vm, args):
-        return float(self.explorer.grid.known().mean())
+        return f32(float(self.explorer.grid.known().mean()))
 
     def _target_estimate(self, vm, args):
         """Where the source is: trilaterated from the distances the intensity gives at the
@@ -316,7 +317,6 @@ class MissionAgent:
         if best is None:
             return None
         from buzzpy.behaviours.explorer import trilaterate
-        from buzzpy.numeric import f32
         x, y = best[1], best[2]
         fix = trilaterate(self.ranges_to_source)
         if fix is not None and math.hypot(fix[0] - x, fix[1] - y) <= self.config.detection_range_m:

@@ -281,10 +281,9 @@ class VM:
         """``callback`` for a native that calls one closure many times (foreach, map, reduce):
         the closure's translation is looked up once, not at every element. The calls behave
         as ``callback``'s: same results, errors, positions and depth limit."""
-        if type(closure) is not Closure or self.call_depth >= MAX_TRANSLATED_DEPTH:
+        if type(closure) is not Closure or self.call_depth >= MAX_TRANSLATED_DEPTH or not self.translate:
             return lambda args: self._invoke(closure, args)
-        target = self.decoded.index_of.get(closure.addr)
-        fn = self.translated(target) if target is not None else None
+        fn = self._callee(closure)[1]
         if fn is None:
             return lambda args: self._invoke(closure, args)
         actrec = closure.actrec
@@ -312,10 +311,9 @@ class VM:
         if type(closure) is not Closure:
             from buzzpy.vm.values import type_name
             raise BuzzRuntimeError("type mismatch", f"expected closure, got {type_name(closure)}")
-        target = self.decoded.index_of.get(closure.addr)
-        if target is None:
-            raise BuzzRuntimeError("pc out of range")
-        fn = self.translated(target) if self.call_depth < MAX_TRANSLATED_DEPTH else None
+        target, fn = self._callee(closure)
+        if not self.translate or self.call_depth >= MAX_TRANSLATED_DEPTH:
+            fn = None
         if fn is None:
             return self._execute(target, closure.actrec + list(args))
         self.call_depth += 1
@@ -327,6 +325,12 @@ class VM:
             raise
         finally:
             self.call_depth -= 1
+
+    def _callee(self, closure: Closure) -> tuple[int, Callable | None]:
+        try:
+            return self.decoded.callee(closure.addr)
+        except KeyError:
+            raise BuzzRuntimeError("pc out of range") from None
 
     def translated(self, entry: int) -> Callable | None:
         """The Python translation of the function at instruction ``entry``, None to interpret it."""

@@ -35,7 +35,7 @@ class Decoded:
     """A program ready to run: instructions, their byte offsets and the reverse map, and the
     functions translated so far (``translate``). VMs running the same program share one."""
 
-    __slots__ = ("code", "raw", "offsets", "index_of", "program", "_translated", "untranslated")
+    __slots__ = ("code", "raw", "offsets", "index_of", "program", "_translated", "untranslated", "callees")
 
     @staticmethod
     def of(program: Program) -> "Decoded":
@@ -74,6 +74,16 @@ class Decoded:
         self.code = fuse_pairs(code)
         self._translated: dict[int, Callable | None] = {}
         self.untranslated: dict[int, str] = {}  # entry -> why the interpreter runs it
+        self.callees: dict[int, tuple[int, Callable | None]] = {}   # closure address -> (entry, translation)
+
+    def callee(self, addr: int) -> tuple[int, Callable | None]:
+        """(entry instruction, translation or None) of the closure at byte offset ``addr``;
+        KeyError when no instruction starts there. Cached: every call looks it up."""
+        found = self.callees.get(addr)
+        if found is None:
+            entry = self.index_of[addr]
+            found = self.callees[addr] = (entry, self.translated(entry))
+        return found
 
     def translated(self, entry: int) -> Callable | None:
         """The translated function starting at instruction ``entry`` (None: interpret it)."""

@@ -29,7 +29,7 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from buzzpy.errors import BuzzRuntimeError
-from buzzpy.numeric import i32
+from buzzpy.numeric import f32, i32
 from buzzpy.vm import ops
 from buzzpy.vm.codes import *  # noqa: F401,F403 (the instruction numbers)
 from buzzpy.vm.values import Closure, NativeClosure, Table, type_name
@@ -111,14 +111,30 @@ def _too_few_locals() -> BuzzRuntimeError:
 
 
 def call_buzz(vm, closure: Closure, args: list, site: int) -> Any:
-    """A Buzz closure called from translated code: translated if it can be, else interpreted."""
+    """A Buzz closure called from translated code: translated if it can be, else interpreted.
+    (``run_callee`` inlined: this runs at every call between Buzz functions.)"""
     if vm.instructions > vm.budget_end:     # the caller has added its count: recursion is bounded too
         raise budget_error(vm)
-    target = vm.decoded.index_of.get(closure.addr)
-    if target is None:
-        raise BuzzRuntimeError("pc out of range")
-    fn = vm.translated(target) if vm.call_depth < MAX_TRANSLATED_DEPTH else None
-    return run_callee(vm, fn, target, closure.actrec + args, site)
+    found = vm.decoded.callees.get(closure.addr)
+    if found is None:
+        try:
+            found = vm.decoded.callee(closure.addr)
+        except KeyError:
+            raise BuzzRuntimeError("pc out of range") from None
+    target, fn = found
+    if not vm.translate or vm.call_depth >= MAX_TRANSLATED_DEPTH:
+        fn = None
+    vm.call_depth += 1
+    try:
+        if fn is not None:
+            return fn(vm, closure.actrec + args)
+        from buzzpy.vm.interp import execute  # here: interp imports this module
+        return execute(vm, target, closure.actrec + args)
+    except BuzzRuntimeError as error:
+        error.traceback.append(site)
+        raise
+    finally:
+        vm.call_depth -= 1
 
 
 def run_callee(vm, fn: Callable | None, target: int, lsyms: list, site: int) -> Any:
@@ -174,7 +190,7 @@ def _failed(vm, exc: BaseException, executed: int, lines: LineMap, line: int) ->
     return error
 
 
-_HELPERS = {"Table": Table, "Closure": Closure, "NativeClosure": NativeClosure, "i32": i32,
+_HELPERS = {"Table": Table, "Closure": Closure, "NativeClosure": NativeClosure, "i32": i32, "f32": f32,
             "arith": ops.arith, "unm": ops.unm, "bitwise": ops.bitwise, "expect_int": ops.expect_int,
             "check_key": ops.check_key, "not_table": _not_table, "not_string": _not_string,
             "not_closure": _not_closure, "budget_error": budget_error,
@@ -357,6 +373,14 @@ def _falsy(expr: str, value: Any) -> str:
     if value is _BOOL:
         return f"not {expr}"
     return f"{expr} is None or ({expr} == 0 and type({expr}) is int)"
+
+
+def _all_of(*tests: str) -> str:
+    """The conjunction of type tests: "True", "False" or the tests still to make."""
+    if "False" in tests:
+        return "False"
+    left = [t for t in tests if t != "True"]
+    return " and ".join(left) if left else "True"
 
 
 def _type_test(expr: str, value: Any, pytype: str) -> str:
@@ -566,26 +590,43 @@ class _Translator:
             w(f"d[{key}] = {v}")
 
     def _arith(self, op: int, st: _Stack) -> None:
+        """Inline int arithmetic (wrapped to int32) and float arithmetic (rounded to float32:
+        both operands are float32 already, and a double result rounded once is the float32
+        result); anything else, and division but by a non-zero constant, goes to ``arith``."""
         w = self.write
         b, bv = st.pop()
         a, av = st.pop()
         name, symbol = _ARITH[op]
         out = st.push_slot()
-        if symbol is None:
+        cases = []                     # (test, lines) tried in order, then arith
+        if symbol is not None:
+            both_int = _all_of(_type_test(a, av, "int"), _type_test(b, bv, "int"))
+            if both_int != "False":
+                cases.append((both_int, [f"r = {a} {symbol} {b}",
+                                         f"{out} = r if -2147483648 <= r <= 2147483647 else i32(r)"]))
+        float_symbol = symbol or ("/" if op == DIV and type(bv) is float and bv != 0 else None)
+        if float_symbol is not None:
+            both_float = _all_of(_type_test(a, av, "float"), _type_test(b, bv, "float"))
+            if both_float != "False":
+                cases.append((both_float, [f"{out} = f32({a} {float_symbol} {b})"]))
+        keyword = "if"
+        for test, lines in cases:
+            if test == "True":         # known types: no test, and nothing after it
+                if keyword == "if":
+                    for line in lines:
+                        w(line)
+                    return
+                w("else:")
+                for line in lines:
+                    w(line, 1)
+                return
+            w(f"{keyword} {test}:")
+            for line in lines:
+                w(line, 1)
+            keyword = "elif"
+        if keyword == "if":
             w(f"{out} = arith({name!r}, {a}, {b})")
-            return
-        both_int = " and ".join(t for t in (_type_test(a, av, "int"), _type_test(b, bv, "int")) if t != "True")
-        if "False" in both_int:
-            w(f"{out} = arith({name!r}, {a}, {b})")
-            return
-        if both_int:
-            w(f"if {both_int}:")
-            extra = 1
         else:
-            extra = 0
-        w(f"r = {a} {symbol} {b}", extra)
-        w(f"{out} = r if -2147483648 <= r <= 2147483647 else i32(r)", extra)
-        if both_int:
             w("else:")
             w(f"{out} = arith({name!r}, {a}, {b})", 1)
 

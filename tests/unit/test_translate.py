@@ -276,3 +276,22 @@ def test_an_error_in_a_foreach_closure_names_its_line_and_the_vm_stays_usable(tr
     assert err.value.span.line == 3 and vm.call_depth == 0
     assert vm.call("deep", 80) == 80            # callbacks nest past the translation's depth limit (120)
     assert vm.call_depth == 0
+
+
+FLOAT_CASES = ["x + 0.1", "x - 2.5", "x * 3.0", "x / 4.0", "x / 0.1", "x * 65536.0 * 65536.0 * 65536.0", "x / 0.0001", "x + y", "x * y",
+               "x / y", "x - y", "x + 1", "1 + x", "x * x * x"]
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.sampled_from(FLOAT_CASES), st.floats(width=32, allow_nan=True), st.floats(width=32, allow_nan=True))
+def test_inlined_float_arithmetic_matches_the_interpreter(expression, x, y):
+    """Floats take an inlined path in the translation (one float32 rounding of the double
+    result); the interpreter goes through ops.arith. Both must agree bit for bit."""
+    source = f"function f(x, y) {{ return {expression} }}\n"
+    results = []
+    for translate in (True, False):
+        vm = VM(translate=translate)
+        vm.load_source(source, "f.bzz")
+        vm.run_script()
+        results.append(struct.pack("<d", vm.call("f", float(x), float(y))))
+    assert results[0] == results[1]
