@@ -373,7 +373,9 @@ class VM:
 
         By default ``fn`` receives the call's arguments converted to Python values
         and its result is converted back; with ``raw=True`` it is a native
-        ``fn(vm, args)`` working on Buzz values directly.
+        ``fn(vm, args)`` working on Buzz values directly, and returning one: a float it
+        returns must be a float32 value (``buzzpy.numeric.f32``), as every Buzz float is
+        (the translated tier's float arithmetic relies on it).
         """
         if raw:
             native = fn
