@@ -286,19 +286,8 @@ class VM:
         fn = self._callee(closure)[1]
         if fn is None:
             return lambda args: self._invoke(closure, args)
-        actrec = closure.actrec
-
-        def call(args: list) -> Any:
-            self.call_depth += 1
-            try:
-                return fn(self, actrec + args)
-            except BuzzRuntimeError as err:
-                self._attach_location(err)
-                self.error = err
-                raise
-            finally:
-                self.call_depth -= 1
-        return call
+        actrec, run = closure.actrec, self._run_translated
+        return lambda args: run(fn, actrec + args)
 
     def _invoke(self, closure: Closure | NativeClosure, args: list) -> Any:
         if type(closure) is NativeClosure:
@@ -316,9 +305,13 @@ class VM:
             fn = None
         if fn is None:
             return self._execute(target, closure.actrec + list(args))
+        return self._run_translated(fn, closure.actrec + list(args))
+
+    def _run_translated(self, fn: Callable, lsyms: list) -> Any:
+        """A translated function called from the host or a native: a frame deeper, errors located."""
         self.call_depth += 1
         try:
-            return fn(self, closure.actrec + list(args))
+            return fn(self, lsyms)
         except BuzzRuntimeError as err:
             self._attach_location(err)
             self.error = err
