@@ -8,7 +8,6 @@ for forests, the exact cylinders), so physics, sensors and coverage agree.
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -61,21 +60,55 @@ def add_border(grid: np.ndarray) -> np.ndarray:
 
 
 def reachable_from(grid: np.ndarray, start: tuple[int, int]) -> np.ndarray:
-    """Cells reachable from ``start`` (ix, iy) through free 4-connected cells."""
+    """Cells reachable from ``start`` (ix, iy) through free 4-connected cells.
+
+    Works on runs of free cells along rows rather than on cells (a 120 m arena has 1.4
+    million cells but some tens of thousands of runs): numpy finds the runs and which runs
+    of neighbouring rows touch, a breadth-first search walks the runs, numpy paints them."""
     rows, cols = grid.shape
-    seen = np.zeros_like(grid, dtype=bool)
+    seen = np.zeros((rows, cols), dtype=bool)
     sx, sy = start
     if grid[sy, sx]:
         return seen
-    queue = deque([(sx, sy)])
-    seen[sy, sx] = True
-    while queue:
-        x, y = queue.popleft()
-        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-            if 0 <= nx < cols and 0 <= ny < rows and not seen[ny, nx] and not grid[ny, nx]:
-                seen[ny, nx] = True
-                queue.append((nx, ny))
-    return seen
+    free = np.zeros((rows, cols + 2), dtype=np.int8)
+    free[:, 1:-1] = ~grid
+    edges = np.diff(free, axis=1)                      # +1 where a run starts, -1 past its end
+    run_row, run_start = np.nonzero(edges == 1)        # row-major: by row, then column
+    run_end = np.nonzero(edges == -1)[1]               # exclusive
+    width = cols + 2
+    start_key, end_key = run_row * width + run_start, run_row * width + run_end
+    # runs of row r + 1 that share a column with run a of row r: start_b < end_a and end_b > start_a
+    lo = np.searchsorted(end_key, (run_row + 1) * width + run_start, side="right")
+    hi = np.searchsorted(start_key, (run_row + 1) * width + run_end, side="left")
+    counts = np.maximum(hi - lo, 0)
+    a = np.repeat(np.arange(len(run_row)), counts)
+    b = np.repeat(lo, counts) + np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    neighbours = _adjacency(len(run_row), np.concatenate([a, b]), np.concatenate([b, a]))
+    first = np.searchsorted(start_key, sy * width + sx + 1, side="right") - 1   # the run holding start
+    reached = _walk(neighbours, int(first))
+    paint = np.zeros((rows, cols + 1), dtype=np.int32)
+    np.add.at(paint, (run_row[reached], run_start[reached]), 1)
+    np.add.at(paint, (run_row[reached], run_end[reached]), -1)
+    return np.cumsum(paint, axis=1)[:, :cols] > 0
+
+
+def _adjacency(n: int, src: np.ndarray, dst: np.ndarray) -> list[list[int]]:
+    order = np.argsort(src, kind="stable")
+    bounds = np.searchsorted(src[order], np.arange(n + 1)).tolist()
+    targets = dst[order].tolist()
+    return [targets[bounds[k]:bounds[k + 1]] for k in range(n)]
+
+
+def _walk(neighbours: list[list[int]], first: int) -> np.ndarray:
+    seen = bytearray(len(neighbours))
+    seen[first] = 1
+    todo = [first]
+    while todo:
+        for other in neighbours[todo.pop()]:
+            if not seen[other]:
+                seen[other] = 1
+                todo.append(other)
+    return np.flatnonzero(np.frombuffer(bytes(seen), dtype=np.uint8))
 
 
 def nearest_free_cell(grid: np.ndarray, start: tuple[int, int], clearance: int = 0) -> tuple[int, int]:

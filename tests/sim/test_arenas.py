@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from buzzpy.sim.arena import reachable_from, target_angles
 from buzzpy.sim.arenas import ArenaSpec, build
@@ -104,3 +105,29 @@ def test_home_at_centre_and_targets_on_the_border_at_the_papers_angles():
 def test_unknown_arena_kind_is_a_clear_error():
     with pytest.raises(ValueError, match="unknown arena 'moon'"):
         build(ArenaSpec("moon", 30))
+
+
+def _breadth_first(grid, start):
+    """Cell by cell, the plain way: what reachable_from's runs must agree with."""
+    from collections import deque
+    rows, cols = grid.shape
+    seen = np.zeros_like(grid, dtype=bool)
+    sx, sy = start
+    if grid[sy, sx]:
+        return seen
+    queue, seen[sy, sx] = deque([(sx, sy)]), True
+    while queue:
+        x, y = queue.popleft()
+        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            if 0 <= nx < cols and 0 <= ny < rows and not seen[ny, nx] and not grid[ny, nx]:
+                seen[ny, nx] = True
+                queue.append((nx, ny))
+    return seen
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(1, 40), st.integers(1, 40), st.floats(0.05, 0.8), st.integers(0, 2**32 - 1), st.data())
+def test_reachable_cells_are_those_a_cell_by_cell_search_reaches(rows, cols, density, seed, data):
+    grid = np.random.default_rng(seed).random((rows, cols)) < density
+    start = (data.draw(st.integers(0, cols - 1)), data.draw(st.integers(0, rows - 1)))
+    assert np.array_equal(reachable_from(grid, start), _breadth_first(grid, start))
