@@ -114,12 +114,7 @@ def _walk(neighbours: list[list[int]], first: int) -> np.ndarray:
 def nearest_free_cell(grid: np.ndarray, start: tuple[int, int], clearance: int = 0) -> tuple[int, int]:
     """The free cell nearest to ``start`` (ix, iy) whose ``clearance``-cell neighbourhood is free too."""
     rows, cols = grid.shape
-    blocked = grid
-    if clearance > 0:
-        from numpy.lib.stride_tricks import sliding_window_view
-        padded = np.pad(grid, clearance, constant_values=True)
-        k = 2 * clearance + 1
-        blocked = sliding_window_view(padded, (k, k)).any(axis=(2, 3))
+    blocked = _grown(grid, clearance) if clearance > 0 else grid
     free = np.argwhere(~blocked)
     if len(free) == 0:
         free = np.argwhere(~grid)
@@ -129,6 +124,20 @@ def nearest_free_cell(grid: np.ndarray, start: tuple[int, int], clearance: int =
     d = (free[:, 1] - sx) ** 2 + (free[:, 0] - sy) ** 2
     iy, ix = free[int(np.argmin(d))]
     return int(ix), int(iy)
+
+
+def _grown(grid: np.ndarray, cells: int) -> np.ndarray:
+    """Cells with an obstacle (or the outside) within ``cells`` along both axes: a square
+    neighbourhood, taken as a row pass then a column pass."""
+    rows, cols = grid.shape
+    padded = np.pad(grid, cells, constant_values=True)
+    across = np.zeros((rows + 2 * cells, cols), dtype=bool)
+    for k in range(2 * cells + 1):
+        across |= padded[:, k:k + cols]
+    grown = np.zeros((rows, cols), dtype=bool)
+    for k in range(2 * cells + 1):
+        grown |= across[k:k + rows, :]
+    return grown
 
 
 def target_angles(n: int) -> list[float]:

@@ -12,15 +12,18 @@ MATRIX_A, UPPER, LOWER = 0x9908B0DF, 0x80000000, 0x7FFFFFFF
 
 
 class MersenneTwister:
-    __slots__ = ("state", "index")
+    """Seeded at its first number: most scripts never draw one, and seeding 624 words in
+    Python costs a third of a millisecond per robot."""
+
+    __slots__ = ("state", "index", "pending")
 
     def __init__(self, seed: int):
-        self.state = [0] * N
-        self.index = N + 1
-        self.seed(seed)
+        self.state: list[int] | None = None
+        self.index = N
+        self.pending = seed
 
     def seed(self, seed: int) -> None:
-        s = self.state
+        s = self.state = [0] * N
         s[0] = seed & 0xFFFFFFFF
         for i in range(1, N):
             prev = s[i - 1]
@@ -30,6 +33,9 @@ class MersenneTwister:
 
     def next_u32(self) -> int:
         s = self.state
+        if s is None:
+            self.seed(self.pending)
+            s = self.state
         if self.index >= N:
             for k in range(N):
                 y = (s[k] & UPPER) | (s[(k + 1) % N] & LOWER)
