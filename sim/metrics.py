@@ -65,16 +65,40 @@ def normalised_time(time_s: float) -> float:
     return time_s / NORMALISING_TIME_S
 
 
-class CoverageReporter:
-    """Reporter: the first time a robot was in each cell of a ``cell_m`` grid."""
+PAPER_CELL_M = 1.0        # the paper's grid: 520 to 640 free cells at 30 m, as its tables' fractions imply
+PAPER_FOOTPRINT_M = 1.0   # a robot covers the cells whose centres come within one cell of it
+FINE_CELL_M = 0.5
+MOVED_M = 0.01            # a robot's footprint is placed again once it has moved this far
 
-    def __init__(self, world, cell_m: float = 0.5):
+
+class CoverageReporter:
+    """Reporter: the first time a robot covered each cell of a ``cell_m`` grid.
+
+    With ``footprint_m = 0`` a robot covers the cell its centre is in; with a footprint, every
+    cell whose centre lies within ``footprint_m`` of it. The paper's explored area is the
+    second on 1 m cells with a 1 m footprint (``paper``): re-scoring our trajectories that way
+    gives its Table 4 values within a few per cent, where 0.5 m cells and the centre alone
+    (``fine``, kept as ``explored_area_fine``) give about a third of them."""
+
+    def __init__(self, world, cell_m: float = FINE_CELL_M, footprint_m: float = 0.0):
         self.k = max(1, int(round(cell_m / world.arena.cell_m)))
         self.block_m = self.k * world.arena.cell_m
         self.free = free_blocks(world.arena.grid, self.k)
         self.first_visit_s = np.full(self.free.shape, np.inf)
+        self.footprint_m = footprint_m
+        reach = int(math.ceil(footprint_m / self.block_m))      # cells around the robot's own, each way
+        span = np.arange(-reach, reach + 1)
+        self._offsets = np.array([(dx, dy) for dy in span for dx in span])      # [K, 2]
+        self._placed = np.full((len(world.poses) if world.poses is not None else 0, 2), np.inf)
+
+    @classmethod
+    def paper(cls, world) -> "CoverageReporter":
+        return cls(world, PAPER_CELL_M, PAPER_FOOTPRINT_M)
 
     def record(self, world) -> None:
+        if self.footprint_m > 0:
+            self._record_footprint(world)
+            return
         rows, cols = self.first_visit_s.shape
         if len(world.poses) <= 32:  # for a few robots a Python loop is cheaper than numpy's calls
             first, t, block = self.first_visit_s, world.time_s, self.block_m
@@ -88,6 +112,26 @@ class CoverageReporter:
         iy = np.minimum(np.maximum(cells[:, 1], 0), rows - 1)
         flat = self.first_visit_s.reshape(-1)
         at = iy * cols + ix
+        flat[at] = np.minimum(flat[at], world.time_s)
+
+    def _record_footprint(self, world) -> None:
+        """Robots that moved more than MOVED_M since they last covered cells (a parked robot
+        covers nothing new: its cells hold earlier times already)."""
+        rows, cols = self.first_visit_s.shape
+        xy = world.poses[:, :2]
+        if len(self._placed) != len(xy):
+            self._placed = np.full((len(xy), 2), np.inf)
+        moved = ((xy - self._placed) ** 2).sum(axis=1) > MOVED_M ** 2
+        if not moved.any():
+            return
+        self._placed[moved] = xy[moved]
+        xy = xy[moved] / self.block_m                                    # in cells
+        cells = np.floor(xy).astype(np.int64)[:, None, :] + self._offsets[None, :, :]   # [N, K, 2]
+        centres = cells + 0.5
+        near = ((centres - xy[:, None, :]) ** 2).sum(axis=2) <= (self.footprint_m / self.block_m) ** 2
+        inside = near & (cells[:, :, 0] >= 0) & (cells[:, :, 0] < cols) & (cells[:, :, 1] >= 0) & (cells[:, :, 1] < rows)
+        at = (cells[:, :, 1] * cols + cells[:, :, 0])[inside]
+        flat = self.first_visit_s.reshape(-1)
         flat[at] = np.minimum(flat[at], world.time_s)
 
     def explored(self) -> float:

@@ -132,7 +132,8 @@ def record(world: World, outcome: Outcome, wall_s: float, criteria: Criteria | N
 
 def run_metrics(world: World, window_s: float = 60.0) -> dict:
     """The metrics every run has, mission or not: coverage, neighbours, cost."""
-    return {**world.coverage.metrics(world.time_s, window_s), **world.neighbours.metrics(),
+    return {**world.coverage.metrics(world.time_s, window_s),
+            "explored_area_fine": round(world.fine_coverage.explored(), 4), **world.neighbours.metrics(),
             "robot_cost": sum(r.kind.cost for r in world.robots)}
 
 

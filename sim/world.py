@@ -140,9 +140,10 @@ class World:
         self.used = publish.used_globals(program.strings)
         self.packets: dict[int, bytes] = {}
         self._scans: np.ndarray | None = None
-        self.coverage = CoverageReporter(self)
+        self.coverage = CoverageReporter.paper(self)           # the paper's explored area
+        self.fine_coverage = CoverageReporter(self)            # 0.5 m cells, robot centres
         self.neighbours = NeighbourReporter(self)
-        self.reporters: list = [Trajectories(), self.coverage, self.neighbours]
+        self.reporters: list = [Trajectories(), self.coverage, self.fine_coverage, self.neighbours]
         # objects with before_control(world): run after sensing, before the robots' steps
         self.faults = FaultInjector(list(scenario.faults), set(self.rids))
         self.hooks: list = [self.faults] if scenario.faults else []

@@ -41,6 +41,7 @@ def row_from_record(run, record: dict) -> dict:
             "mission_time_s": time_s, "normalised_time": normalised_time(time_s),
             "first_detection_s": _float_or_none(m.get("first_detection_s")),
             "explored_area": _float_or_none(m.get("explored_area")),
+            "explored_area_fine": _float_or_none(m.get("explored_area_fine")),
             "coverage_window_s": _float_or_none(m.get("coverage_window_s")),
             "coverage_increments": [float(v) for v in m.get("coverage_increments", [])],
             "mean_neighbour_distance_m": _float_or_none(m.get("mean_neighbour_distance_m")),
@@ -57,7 +58,7 @@ def error_row(run, message: str) -> dict:
     """The row of a run that could not finish: kept, so the sweep knows it was tried."""
     return {**point_columns(run), "status": "error", "reason": "error", "success": False, "error": message,
             "mission_time_s": None, "normalised_time": None, "first_detection_s": None, "explored_area": None,
-            "coverage_window_s": None, "coverage_increments": [], "mean_neighbour_distance_m": None,
+            "explored_area_fine": None, "coverage_window_s": None, "coverage_increments": [], "mean_neighbour_distance_m": None,
             "mean_neighbour_count": None, "robot_cost": None, "target_done_s": {}, "workers_at_targets": [],
             "bytes_sent": None, "robot_errors": None, "wall_time_s": None, "host": socket.gethostname()}
 

@@ -25,3 +25,26 @@ def test_first_visits_are_the_earliest_time_each_block_held_a_robot(robots):
             ix, iy = min(max(int(x / 0.5), 0), 19), min(max(int(y / 0.5), 0), 19)
             expected[iy, ix] = min(expected[iy, ix], world.time_s)
     assert np.array_equal(reporter.first_visit_s, expected)
+
+
+@pytest.mark.parametrize("robots", [3, 60])
+def test_the_papers_explored_area_counts_1m_cells_whose_centre_came_within_1m_of_a_robot(robots):
+    rng = np.random.default_rng(robots)
+    world = SimpleNamespace(arena=Arena(np.zeros((100, 100), bool), 0.1), poses=None, time_s=0.0)
+    reporter = CoverageReporter.paper(world)   # 1 m cells: 10 x 10
+    expected = np.full((10, 10), np.inf)
+    centres = np.stack(np.meshgrid(np.arange(10) + 0.5, np.arange(10) + 0.5), axis=-1)   # [iy, ix, (x, y)]
+    for step in range(1, 30):
+        world.time_s = step * 0.1
+        xy = rng.uniform(-0.5, 10.5, (robots, 2))
+        world.poses = np.column_stack([xy, np.zeros(robots)])
+        reporter.record(world)
+        for x, y in xy:
+            near = np.hypot(centres[..., 0] - x, centres[..., 1] - y) <= 1.0
+            expected[near] = np.minimum(expected[near], world.time_s)
+    assert np.array_equal(reporter.first_visit_s, expected)
+    # a robot standing still covers nothing new, and costs nothing
+    before = reporter.first_visit_s.copy()
+    world.time_s = 99.0
+    reporter.record(world)
+    assert np.array_equal(reporter.first_visit_s, before)
