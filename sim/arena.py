@@ -140,11 +140,12 @@ def _grown(grid: np.ndarray, cells: int) -> np.ndarray:
     return grown
 
 
-def target_angles(n: int) -> list[float]:
-    """The paper's target bearings from the centre, in degrees: one target sits in a
-    corner (45); several take 0, 180, 90, 270, 45, 135, 225, 315, 22.5, ... in that order."""
+def target_angles(n: int, corner: int = 0) -> list[float]:
+    """The paper's target bearings from the centre, in degrees: one target sits in a corner,
+    ``corner`` 0-3 counter-clockwise from the north-east (45); several take 0, 180, 90, 270,
+    45, 135, 225, 315, 22.5, ... in that order."""
     if n == 1:
-        return [45.0]
+        return [45.0 + 90.0 * (corner % 4)]
     angles = [0.0, 180.0, 90.0, 270.0]
     step = 90.0
     while len(angles) < n:

@@ -26,6 +26,15 @@ class ArenaSpec:
     home: tuple[float, float] | None = None
     options: dict = field(default_factory=dict)   # generator parameters (corridor_m, density, radius_m, ...)
 
+    def angles(self) -> list[float]:
+        """The targets' bearings: as given, else the paper's; a single target's corner turns
+        with the seed (the paper placed it at random), so that it is not always where the
+        first guide's preferred direction (45 degrees) points."""
+        if self.target_angles_deg is not None:
+            return list(self.target_angles_deg)
+        from buzzpy.sim.arena import target_angles
+        return target_angles(self.targets, corner=self.seed % 4)
+
 
 def _movingai(spec: ArenaSpec, rng: np.random.Generator) -> tuple[np.ndarray, float, list]:
     grid, cell = scale_to(read_movingai(spec.kind), spec.size_m)
@@ -47,10 +56,9 @@ def _forest(spec: ArenaSpec, rng: np.random.Generator):
     size = spec.size_m
     home = spec.home or (size / 2, size / 2)
     # keep home and the likely target spots clear of trees
-    from buzzpy.sim.arena import target_angles
     import math
     keep = [home]
-    for a in spec.target_angles_deg or target_angles(spec.targets):
+    for a in spec.angles():
         r = size / 2 - 1.0
         c, s = math.cos(math.radians(a)), math.sin(math.radians(a))
         t = min(r / abs(c) if abs(c) > 1e-9 else math.inf, r / abs(s) if abs(s) > 1e-9 else math.inf)
@@ -82,6 +90,5 @@ def build(spec: ArenaSpec) -> Arena:
         name = spec.kind
     else:
         raise ValueError(f"unknown arena {spec.kind!r}: use one of {', '.join(ARENAS)} or a .map file")
-    angles = list(spec.target_angles_deg) if spec.target_angles_deg is not None else None
     return finish(grid, cell, f"{name}-{spec.size_m:g}m", home=spec.home, n_targets=spec.targets,
-                  target_angles_deg=angles, cylinders=trees)
+                  target_angles_deg=spec.angles(), cylinders=trees)
