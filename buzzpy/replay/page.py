@@ -24,6 +24,7 @@ import numpy as np
 from buzzpy.replay.format import POSE_SCALE, Recording
 
 MAX_ROBOT_FRAMES = 4_000_000
+MAX_SENT_LISTS = 400_000    # messages-sent lists the page keeps (a mission's change every step)
 LINK_KEY_EVERY = 50         # frames between full link sets (the page replays deltas from the last one)
 PHASE_SAMPLES = 400         # points of the mission-phase timeline
 
@@ -98,6 +99,27 @@ def _maps(events: list, blobs: _Blobs) -> list:
     return index
 
 
+def sampled_sent(events: list, robots: int, shown: np.ndarray, limit: int = MAX_SENT_LISTS) -> tuple[list, int]:
+    """(the sent lists the page keeps, every how many shown frames): all of them when they
+    fit, else each robot's list as it was at every k-th shown frame."""
+    if len(events) <= limit:
+        return events, 0
+    stride = max(1, math.ceil(robots * len(shown) / limit))
+    at = shown[::stride]
+    kept: list = []
+    by_robot: list[list] = [[] for _ in range(robots)]
+    for e in events:
+        by_robot[e[1]].append(e)
+    for mine in by_robot:
+        if not mine:
+            continue
+        steps = np.array([e[0] for e in mine])
+        picks = np.unique(np.searchsorted(steps, at, side="right") - 1)
+        kept += [mine[k] for k in picks.tolist() if k >= 0]
+    kept.sort(key=lambda e: e[0])
+    return kept, stride
+
+
 def phases(rec: Recording, name: str = "mission", samples: int = PHASE_SAMPLES) -> dict | None:
     """How many robots were in each value of ``name`` over the run, at ``samples`` steps."""
     watched = rec.header["watched"]
@@ -133,12 +155,14 @@ def page_data(rec: Recording, max_robot_frames: int = MAX_ROBOT_FRAMES) -> bytes
     _links(rec.events["links"], shown, blobs)
     map_index = _maps(rec.events["maps"], blobs)
     record = rec.record or {}
+    sent, sent_stride = sampled_sent(rec.events["sent"], n, shown, MAX_SENT_LISTS)
     meta = {
         "header": {**{k: v for k, v in rec.header.items() if k != "arena"}, "arena": arena},
         "steps": rec.steps, "every": every, "frames": shown.tolist(), "pose_scale": list(POSE_SCALE),
         "outcome": rec.outcome, "complete": rec.complete,
         "metrics": record.get("metrics", {}), "faults": record.get("faults", []),
-        "events": {k: _finite(rec.events[k]) for k in ("values", "leds", "logs", "sent", "stig")},
+        "events": {**{k: _finite(rec.events[k]) for k in ("values", "leds", "logs", "stig")}, "sent": _finite(sent)},
+        "sent_every_s": sent_stride * every / rec.header["step_hz"] if sent_stride else 0,
         "maps": map_index, "phases": phases(rec), "blobs": blobs.index,
     }
     text = json.dumps(meta, separators=(",", ":"), default=str).encode()

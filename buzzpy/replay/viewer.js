@@ -370,8 +370,10 @@ function panelHtml(run, i, frame) {
      <td class="when">ts ${stamp}, robot ${writer}, ${t(s)}</td></tr>`));
   // a robot's sent list is recorded when it changes: each one held until the next (newest first)
   const sent = run.recent(run.sent[i], step, 4);
+  const sampled = run.meta.sent_every_s;             // a long run keeps the lists every few seconds
   const held = (k) => {
     const from = sent[k][0], until = k ? sent[k - 1][0] - 1 : step;
+    if (sampled) return `at ${t(from)} (sampled every ${sampled.toFixed(1)} s)`;
     return until > from ? `each step from ${t(from)} to ${t(until)}` : `at ${t(from)}`;
   };
   html += "<h3>messages sent</h3>" + (sent.length ? sent.map(([, , msgs], k) =>

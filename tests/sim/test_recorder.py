@@ -162,3 +162,13 @@ def test_buzzpy_run_record_then_view(tmp_path):
     junk = subprocess.run([sys.executable, "-m", "buzzpy", "view", "junk.bzr", "--no-open"], cwd=tmp_path,
                           capture_output=True, text=True, timeout=120)
     assert junk.returncode == 2 and "not a readable buzzpy recording" in junk.stderr and "Traceback" not in junk.stderr
+
+
+def test_a_long_runs_message_lists_are_sampled_for_the_page():
+    from buzzpy.replay.page import sampled_sent
+    events = [[step, robot, [["broadcast", "t", step]]] for step in range(1, 1001) for robot in range(3)]
+    shown = np.arange(1, 1001)
+    assert sampled_sent(events, 3, shown, limit=10_000) == (events, 0)
+    kept, stride = sampled_sent(events, 3, shown, limit=300)
+    assert stride == 10 and len(kept) == 300
+    assert [e[0] for e in kept if e[1] == 2][:3] == [1, 11, 21]     # each robot's list at every 10th frame
