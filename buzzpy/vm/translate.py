@@ -113,7 +113,7 @@ def _too_few_locals() -> BuzzRuntimeError:
 def call_buzz(vm, closure: Closure, args: list, site: int) -> Any:
     """A Buzz closure called from translated code: translated if it can be, else interpreted.
     (``run_callee`` inlined: this runs at every call between Buzz functions.)"""
-    if vm.instructions > vm.budget_end:     # the caller has added its count: recursion is bounded too
+    if vm.instructions > vm.budget_end:     # the caller has added its count, the call's own included
         raise budget_error(vm)
     found = vm.decoded.callees.get(closure.addr)
     if found is None:
@@ -665,8 +665,12 @@ class _Translator:
         w("if type(c) is NativeClosure:")
         w(f"{out} = c.fn(vm, c.actrec + {arglist})", 1)
         w("elif type(c) is Closure:")
-        w("vm.instructions += n", 1)   # counted before the call, so that the callee's budget sees it
-        w("n = 0", 1)
+        # counted before the call, so that the callee's budget sees it: what ran up to the call
+        # and the call itself, as the interpreter counts while the callee runs; the block's
+        # instructions after the call are counted later
+        after = self.block_of[i][1] - i - 1
+        w(f"vm.instructions += n - {after}", 1)
+        w(f"n = {after}", 1)
         w(f"{out} = call_buzz(vm, c, {arglist}, {self.offsets[i]})", 1)
         w("else:")
         w("raise not_closure(c)", 1)

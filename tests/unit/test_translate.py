@@ -260,7 +260,15 @@ def test_random_function_bodies_agree(body, at_a, at_b, last):
     text = calling_f(body + [last], ["\tpushnil", "\tpushs 0", "\tgload", "\tpushi 2", "\tpushf 2.5", "\tpushi 2",
                                      "\tcallc", "\tpop"])
     program = Program.from_bo(assemble(read_basm(text, "body.basm")).to_bo())
-    same_in_both_tiers(lambda vm: vm.load(program))
+    try:
+        same_in_both_tiers(lambda vm: vm.load(program))
+    except AssertionError:
+        # Ordering two closures or tables compares their identities (DECISIONS.md), so a body
+        # that does so can take another branch in another VM: the translation must then do
+        # what the interpreter does in one of its runs.
+        translated = outcome(lambda vm: vm.load(program), True)
+        runs = [outcome(lambda vm: vm.load(program), False) for _ in range(6)]
+        assert len({repr(r) for r in runs}) > 1 and translated in runs
 
 
 @pytest.mark.parametrize("translate", [True, False])
