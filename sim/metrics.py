@@ -89,7 +89,7 @@ class CoverageReporter:
         reach = int(math.ceil(footprint_m / self.block_m))      # cells around the robot's own, each way
         span = np.arange(-reach, reach + 1)
         self._offsets = np.array([(dx, dy) for dy in span for dx in span])      # [K, 2]
-        self._placed = np.full((len(world.poses) if world.poses is not None else 0, 2), np.inf)
+        self._placed: np.ndarray | None = None     # where each robot last covered cells
 
     @classmethod
     def paper(cls, world) -> "CoverageReporter":
@@ -119,7 +119,7 @@ class CoverageReporter:
         covers nothing new: its cells hold earlier times already)."""
         rows, cols = self.first_visit_s.shape
         xy = world.poses[:, :2]
-        if len(self._placed) != len(xy):
+        if self._placed is None or len(self._placed) != len(xy):
             self._placed = np.full((len(xy), 2), np.inf)
         moved = ((xy - self._placed) ** 2).sum(axis=1) > MOVED_M ** 2
         if not moved.any():

@@ -14,7 +14,7 @@ import numpy as np
 
 from buzzpy.replay.format import CHUNK_STEPS, POSE_SCALE, RecordingWriter
 from buzzpy.swarm.messages import TYPE_NAMES, Broadcast, SwarmList, VstigEntryMessage
-from buzzpy.swarm.packet import PacketDecoder
+from buzzpy.swarm.packet import PacketDecoder, sender_of
 from buzzpy.swarm.state import swarm_state
 from buzzpy.vm.values import describe
 
@@ -31,20 +31,6 @@ def plain(value) -> object:
     if value is None or type(value) in (int, float, str):
         return value if type(value) is not str else value[:TEXT_LIMIT]
     return describe(value)[:TEXT_LIMIT]
-
-
-def packet_sender(packet: bytes) -> int | None:
-    """The sender id a packet starts with (a msgpack unsigned int), without decoding the rest."""
-    if not packet:
-        return None
-    first = packet[0]
-    if first < 0x80:
-        return first
-    if first == 0xCC and len(packet) > 1:
-        return packet[1]
-    if first == 0xCD and len(packet) > 2:
-        return int.from_bytes(packet[1:3], "big")
-    return None
 
 
 def message_summary(message) -> list:
@@ -158,7 +144,7 @@ class RunRecorder:
         for r in world.robots:
             if r.powered:
                 for delivery in r.robot.last_heard:
-                    sender = self.index.get(packet_sender(delivery[0]))
+                    sender = self.index.get(sender_of(delivery[0]))
                     if sender is not None:
                         a, b = (r.index, sender) if r.index < sender else (sender, r.index)
                         heard[a << 16 | b] = step

@@ -33,6 +33,21 @@ def header(sender: int) -> bytes:
     return data
 
 
+def sender_of(packet: bytes) -> int | None:
+    """The sender id a packet starts with (``header``'s msgpack unsigned int), without
+    decoding the rest; None if it does not start with one."""
+    if not packet:
+        return None
+    first = packet[0]
+    if first < 0x80:
+        return first
+    if first == 0xCC and len(packet) > 1:
+        return packet[1]
+    if first == 0xCD and len(packet) > 2:
+        return int.from_bytes(packet[1:3], "big")
+    return None
+
+
 def build_packet(vm, sender: int, out: OutQueue, counters: TrafficCounters,
                  budget: int = DEFAULT_BUDGET, spare=None) -> bytes:
     """Take messages from ``out`` while they fit; return the packet's bytes. When everything

@@ -281,9 +281,7 @@ class VM:
         """``callback`` for a native that calls one closure many times (foreach, map, reduce):
         the closure's translation is looked up once, not at every element. The calls behave
         as ``callback``'s: same results, errors, positions and depth limit."""
-        if type(closure) is not Closure or self.call_depth >= MAX_TRANSLATED_DEPTH or not self.translate:
-            return lambda args: self._invoke(closure, args)
-        fn = self._callee(closure)[1]
+        fn = self._callee(closure)[1] if type(closure) is Closure else None
         if fn is None:
             return lambda args: self._invoke(closure, args)
         actrec, run = closure.actrec, self._run_translated
@@ -301,8 +299,6 @@ class VM:
             from buzzpy.vm.values import type_name
             raise BuzzRuntimeError("type mismatch", f"expected closure, got {type_name(closure)}")
         target, fn = self._callee(closure)
-        if not self.translate or self.call_depth >= MAX_TRANSLATED_DEPTH:
-            fn = None
         if fn is None:
             return self._execute(target, closure.actrec + list(args))
         return self._run_translated(fn, closure.actrec + list(args))
@@ -320,6 +316,13 @@ class VM:
             self.call_depth -= 1
 
     def _callee(self, closure: Closure) -> tuple[int, Callable | None]:
+        """(entry instruction, its translation or None to interpret it) of a closure's function
+        called from the host or a native; an interpreting VM translates nothing."""
+        if not self.translate or self.call_depth >= MAX_TRANSLATED_DEPTH:
+            entry = self.decoded.index_of.get(closure.addr)
+            if entry is None:
+                raise BuzzRuntimeError("pc out of range")
+            return entry, None
         try:
             return self.decoded.callee(closure.addr)
         except KeyError:

@@ -121,8 +121,8 @@ def call_buzz(vm, closure: Closure, args: list, site: int) -> Any:
             found = vm.decoded.callee(closure.addr)
         except KeyError:
             raise BuzzRuntimeError("pc out of range") from None
-    target, fn = found
-    if not vm.translate or vm.call_depth >= MAX_TRANSLATED_DEPTH:
+    target, fn = found          # (only translated code calls this: the VM translates)
+    if vm.call_depth >= MAX_TRANSLATED_DEPTH:
         fn = None
     vm.call_depth += 1
     try:
@@ -609,26 +609,19 @@ class _Translator:
             both_float = _all_of(_type_test(a, av, "float"), _type_test(b, bv, "float"))
             if both_float != "False":
                 cases.append((both_float, [f"{out} = f32({a} {float_symbol} {b})"]))
-        keyword = "if"
-        for test, lines in cases:
-            if test == "True":         # known types: no test, and nothing after it
-                if keyword == "if":
-                    for line in lines:
-                        w(line)
-                    return
-                w("else:")
-                for line in lines:
-                    w(line, 1)
-                return
-            w(f"{keyword} {test}:")
+        if len(cases) == 1 and cases[0][0] == "True":   # both types known: no test, no fallback
+            for line in cases[0][1]:
+                w(line)
+            return
+        for k, (test, lines) in enumerate(cases):        # a known type rules the other case out
+            w(f"{'elif' if k else 'if'} {test}:")
             for line in lines:
                 w(line, 1)
-            keyword = "elif"
-        if keyword == "if":
-            w(f"{out} = arith({name!r}, {a}, {b})")
-        else:
+        if cases:
             w("else:")
             w(f"{out} = arith({name!r}, {a}, {b})", 1)
+        else:
+            w(f"{out} = arith({name!r}, {a}, {b})")
 
     def _compare(self, op: int, st: _Stack) -> None:
         w = self.write

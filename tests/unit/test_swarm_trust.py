@@ -8,7 +8,7 @@ from buzzpy.compiler.driver import compile_source
 from buzzpy.robot import Delivery, Robot
 from buzzpy.swarm.codec import encode_message
 from buzzpy.swarm.messages import VSTIG_PUT, VstigEntryMessage
-from buzzpy.swarm.packet import MAX_CACHED, PacketDecoder, header
+from buzzpy.swarm.packet import MAX_CACHED, PacketDecoder, header, sender_of
 from buzzpy.swarm.messages import newer
 
 SCRIPT = ("s = stigmergy.create(1)\nfunction step() { if (write != nil) { s.put('k', write) write = nil } "
@@ -96,3 +96,9 @@ def test_lost_puts_are_repaired_under_loss_within_the_budget():
 
     assert held(False) < 300          # PUTs lost on the air are never sent again
     assert held(True) == 400          # every robot holds every entry
+
+
+def test_a_packets_sender_is_read_from_its_header_alone():
+    for rid in (0, 1, 127, 128, 255, 256, 65535):
+        assert sender_of(header(rid) + b"\x01\x02") == rid
+    assert sender_of(b"") is None and sender_of(b"\xa3abc") is None and sender_of(b"\xcd\x01") is None
