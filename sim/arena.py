@@ -21,6 +21,17 @@ class Arena:
     home: tuple[float, float] = (0.0, 0.0)
     targets: list[tuple[float, float]] = field(default_factory=list)
     cylinders: list[tuple[float, float, float]] = field(default_factory=list)  # (x, y, radius)
+    _near: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def near_obstacles(self, cells: int) -> np.ndarray:
+        """Flat bool grid: True where an obstacle (or the outside) is within ``cells`` cells
+        along both axes. From any other cell, nothing closer than ``cells - 1`` cells can be
+        hit, so a short ray cast from there need not be marched. Made once per reach (the
+        grid does not change once the arena is built)."""
+        found = self._near.get(cells)
+        if found is None:
+            found = self._near[cells] = _grown(self.grid, cells).ravel()
+        return found
 
     @property
     def flat_grid(self) -> np.ndarray:

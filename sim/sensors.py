@@ -31,6 +31,23 @@ def cast_rays(arena: Arena, origins: np.ndarray, angles: np.ndarray, start_m: fl
     step = step_m or min(cell / 2, range_m / 20)
     ts = _samples(start_m, step, range_m, cell)                      # [K], in cells
     rows, cols = arena.grid.shape
+    # Robots with no obstacle within the rays' reach see nothing: march only the others'
+    # rays (most robots, most of the time, for the short infrared and sonar rings).
+    at = (np.minimum(np.maximum((origins[:, 1] / cell).astype(np.int64), 0), rows - 1) * cols
+          + np.minimum(np.maximum((origins[:, 0] / cell).astype(np.int64), 0), cols - 1))
+    marched = arena.near_obstacles(int(math.ceil(ts[-1])) + 1)[at]
+    if not marched.all():
+        out = np.full((n, r), np.inf)
+        if marched.any():
+            out[marched] = _march(arena, origins[marched], angles[marched], start_m, step, ts)
+        return out
+    return _march(arena, origins, angles, start_m, step, ts)
+
+
+def _march(arena: Arena, origins: np.ndarray, angles: np.ndarray, start_m: float, step: float,
+           ts: np.ndarray) -> np.ndarray:
+    cell = arena.cell_m
+    rows, cols = arena.grid.shape
     ox, oy = origins[:, 0, None, None] / cell, origins[:, 1, None, None] / cell
     ix = (ox + np.cos(angles)[..., None] * ts).astype(np.int32)      # [N, R, K]
     iy = (oy + np.sin(angles)[..., None] * ts).astype(np.int32)

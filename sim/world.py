@@ -136,8 +136,10 @@ class World:
         self.rids = [r.rid for r in self.robots]
         self._carrying: dict[tuple[str, bool], tuple[np.ndarray, list[int]]] = {}
         # Buzz reads globals only by names compiled into the program, so a sensor whose
-        # global the script never names need not be computed or published.
-        self.used = publish.used_globals(program.strings)
+        # global the script never names need not be published; it is computed only if
+        # natives need it too (``require``), and then still not published.
+        self.published = publish.used_globals(program.strings)
+        self.used = self.published
         self.packets: dict[int, bytes] = {}
         self._scans: np.ndarray | None = None
         self.coverage = CoverageReporter.paper(self)           # the paper's explored area
@@ -220,7 +222,7 @@ class World:
     def control(self, inboxes: dict) -> None:
         """Every robot's control step (its Buzz ``step()``), and its packet onto the medium."""
         packets: dict[int, bytes] = {}
-        used = self.used
+        used = self.published
         for r in self.robots:
             if not r.powered:
                 continue
@@ -269,10 +271,13 @@ class World:
             close = near[2] <= spec.max_m + 3 * RADIUS_M
             pairs = (near[0][close], near[1][close])
             distances = sensors.rangers(self.arena, poses, spec, RADIUS_M, pairs, self.rng)
-            rows = ranger_rows(distances, spec.max_m, device == "proximity")
-            for k in self._carriers(device)[1]:
+            carriers = self._carriers(device)[1]
+            for k in carriers:
                 out[k][device] = distances[k]
-                out[k][device + "_rows"] = rows[k]   # the same, as float32 lists for the Buzz tables
+            if device in self.published:     # the same, as float32 lists for the Buzz tables
+                rows = ranger_rows(distances, spec.max_m, device == "proximity")
+                for k in carriers:
+                    out[k][device + "_rows"] = rows[k]
 
         if wanted("proximity").any():
             fill_ranger("proximity",

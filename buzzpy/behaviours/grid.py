@@ -23,6 +23,7 @@ class OccupancyGrid:
         n = int(math.ceil(self.size_m / self.cell_m))
         self.logodds = np.zeros((n, n), dtype=np.int8)
         self.changed = np.zeros((n, n), dtype=bool)   # cells changed since the last map exchange
+        self._scratch = np.zeros(n * n, dtype=bool)   # all False between scans
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -57,16 +58,21 @@ class OccupancyGrid:
         px = x + np.cos(angles)[:, None] * ts[None, :]
         py = y + np.sin(angles)[:, None] * ts[None, :]
         n = self.logodds.shape[0]
-        ix = np.clip((px / self.cell_m).astype(np.int64), 0, n - 1)
-        iy = np.clip((py / self.cell_m).astype(np.int64), 0, n - 1)
-        hx = np.clip(((x + np.cos(angles[hit]) * dist[hit]) / self.cell_m).astype(np.int64), 0, n - 1)
-        hy = np.clip(((y + np.sin(angles[hit]) * dist[hit]) / self.cell_m).astype(np.int64), 0, n - 1)
+        ix = _cells((px / self.cell_m).astype(np.int64), n)
+        iy = _cells((py / self.cell_m).astype(np.int64), n)
+        hx = _cells(((x + np.cos(angles[hit]) * dist[hit]) / self.cell_m).astype(np.int64), n)
+        hy = _cells(((y + np.sin(angles[hit]) * dist[hit]) / self.cell_m).astype(np.int64), n)
         # Only the cells a ray touched change: work on their flat indices, not on the whole
         # grid (600 x 600 cells for a 120 m arena). A cell may come several times; each copy
         # gets the same new value.
         occupied = hy * n + hx
         free = iy[along] * n + ix[along]
-        free = free[~np.isin(free, occupied)]  # a hit cell is not also freed
+        # a hit cell is not also freed: the hits are marked in an all-False scratch grid for a
+        # moment, cheaper than searching them (np.isin sorts both arrays)
+        hits = self._scratch
+        hits[occupied] = True
+        free = free[~hits[free]]
+        hits[occupied] = False
         flat, changed = self.logodds.reshape(-1), self.changed.reshape(-1)
         for cells, step in ((free, FREE_STEP), (occupied, OCC_STEP)):
             old = flat[cells]
@@ -101,6 +107,11 @@ class OccupancyGrid:
         near_unknown[:, :-1] |= unknown[:, 1:]
         cells = free & near_unknown
         return [c for c in _clusters(cells) if len(c) >= min_size]
+
+
+def _cells(index: np.ndarray, n: int) -> np.ndarray:
+    """Cell indices held inside the grid, in place (np.clip's Python wrapper costs more)."""
+    return np.minimum(np.maximum(index, 0, out=index), n - 1, out=index)
 
 
 def _clusters(mask: np.ndarray) -> list[np.ndarray]:

@@ -60,13 +60,14 @@ def _on_put(vm, state: SwarmState, msg: VstigEntryMessage) -> None:
     store = state.stigmergies.get(msg.vstig_id)
     if store is None:
         return
-    remote = Entry(_own(msg.data), msg.timestamp, msg.robot)
     local = store.entries.get(msg.key)
-    if local is None or newer(remote.timestamp, local.timestamp):
+    # most PUTs a robot hears are gossip of what it already holds: copy the value only when kept
+    if local is None or newer(msg.timestamp, local.timestamp):
+        remote = Entry(_own(msg.data), msg.timestamp, msg.robot)
         store.entries[msg.key] = remote
         _requeue(state, VSTIG_PUT, store.id, msg.key, remote)  # gossip the newer entry on
-    elif local.timestamp == remote.timestamp and local.robot != remote.robot:
-        _conflict(vm, state, store, msg.key, local, remote)
+    elif local.timestamp == msg.timestamp and local.robot != msg.robot:
+        _conflict(vm, state, store, msg.key, local, Entry(_own(msg.data), msg.timestamp, msg.robot))
 
 
 def _on_query(vm, state: SwarmState, msg: VstigEntryMessage) -> None:
