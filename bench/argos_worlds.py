@@ -31,6 +31,9 @@ def worlds_folder() -> Path:
 
 def run_world(folder: Path, world: str, pythonpath: str | None) -> float:
     env = dict(os.environ)
+    # as a default Python installation runs: modules' bytecode cached between runs (a
+    # machine with PYTHONDONTWRITEBYTECODE set compiles every module at every start-up)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     if pythonpath:
         env["PYTHONPATH"] = pythonpath
     start = time.perf_counter()

@@ -80,6 +80,8 @@ class CoverageReporter:
     gives its Table 4 values within a few per cent, where 0.5 m cells and the centre alone
     (``fine``, kept as ``explored_area_fine``) give about a third of them."""
 
+    few_robots = 32     # up to this many, footprints are placed by a Python loop (same result)
+
     def __init__(self, world, cell_m: float = FINE_CELL_M, footprint_m: float = 0.0):
         self.k = max(1, int(round(cell_m / world.arena.cell_m)))
         self.block_m = self.k * world.arena.cell_m
@@ -90,6 +92,8 @@ class CoverageReporter:
         span = np.arange(-reach, reach + 1)
         self._offsets = np.array([(dx, dy) for dy in span for dx in span])      # [K, 2]
         self._placed: np.ndarray | None = None     # where each robot last covered cells
+        self._offset_list = self._offsets.tolist()
+        self._covered: set[int] = set()            # cells holding a time (the loop's shortcut)
 
     @classmethod
     def paper(cls, world) -> "CoverageReporter":
@@ -121,6 +125,9 @@ class CoverageReporter:
         xy = world.poses[:, :2]
         if self._placed is None or len(self._placed) != len(xy):
             self._placed = np.full((len(xy), 2), np.inf)
+        if len(xy) <= self.few_robots:     # then a Python loop is cheaper than numpy's calls
+            self._record_footprint_few(world.time_s, xy.tolist(), rows, cols)
+            return
         moved = ((xy - self._placed) ** 2).sum(axis=1) > MOVED_M ** 2
         if not moved.any():
             return
@@ -133,6 +140,31 @@ class CoverageReporter:
         at = (cells[:, :, 1] * cols + cells[:, :, 0])[inside]
         flat = self.first_visit_s.reshape(-1)
         flat[at] = np.minimum(flat[at], world.time_s)
+
+    def _record_footprint_few(self, t: float, xy: list, rows: int, cols: int) -> None:
+        """``_record_footprint``'s arithmetic one robot at a time. Times only grow, so a cell
+        holding a time already keeps it: only cells never covered are tested."""
+        placed, first = self._placed, self.first_visit_s.reshape(-1)
+        block, reach2 = self.block_m, (self.footprint_m / self.block_m) ** 2
+        moved2, offsets = MOVED_M ** 2, self._offset_list
+        covered = self._covered
+        for k, (x, y) in enumerate(xy):
+            px, py = placed[k].tolist()
+            dx, dy = x - px, y - py
+            if not dx * dx + dy * dy > moved2:
+                continue
+            placed[k] = (x, y)
+            fx, fy = x / block, y / block
+            ix, iy = math.floor(fx), math.floor(fy)
+            for ox, oy in offsets:
+                cx, cy = ix + ox, iy + oy
+                at = cy * cols + cx
+                if at in covered or not (0 <= cx < cols and 0 <= cy < rows):
+                    continue
+                ex, ey = (cx + 0.5) - fx, (cy + 0.5) - fy
+                if ex * ex + ey * ey <= reach2:
+                    covered.add(at)
+                    first[at] = t
 
     def explored(self) -> float:
         return explored_fraction(self.first_visit_s, self.free)

@@ -164,11 +164,24 @@ def line_of_sight(arena: Arena, a: np.ndarray, b: np.ndarray, step_m: float | No
     diff = b - a
     length = np.hypot(diff[:, 0], diff[:, 1])
     step = step_m or arena.cell_m / 2
-    k = max(1, int(math.ceil(length.max() / step)))
+    k = max(1, int(math.ceil(length.max() / step)))    # samples per segment, the same for all
+    return _segments_clear(arena, a, diff, k)
+
+
+def _segments_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, k: int) -> np.ndarray:
     f = (np.arange(1, k) / k)[None, :]                                   # [1, K-1] fractions
-    px = a[:, 0, None] + diff[:, 0, None] * f
-    py = a[:, 1, None] + diff[:, 1, None] * f
     rows, cols = arena.grid.shape
-    ix = np.clip((px / arena.cell_m).astype(np.int64), 0, cols - 1)
-    iy = np.clip((py / arena.cell_m).astype(np.int64), 0, rows - 1)
-    return ~arena.grid[iy, ix].any(axis=1)
+    cell = arena.cell_m
+    px = diff[:, 0, None] * f                 # in place from here: (a + diff * f) / cell
+    px += a[:, 0, None]
+    px /= cell
+    py = diff[:, 1, None] * f
+    py += a[:, 1, None]
+    py /= cell
+    ix = px.astype(np.int64)
+    iy = py.astype(np.int64)
+    np.minimum(np.maximum(ix, 0, out=ix), cols - 1, out=ix)
+    np.minimum(np.maximum(iy, 0, out=iy), rows - 1, out=iy)
+    iy *= cols
+    iy += ix
+    return ~arena.flat_grid[iy].any(axis=1)

@@ -48,3 +48,25 @@ def test_the_papers_explored_area_counts_1m_cells_whose_centre_came_within_1m_of
     world.time_s = 99.0
     reporter.record(world)
     assert np.array_equal(reporter.first_visit_s, before)
+
+
+def test_the_papers_footprint_loop_and_numpy_paths_agree_exactly():
+    """Few robots take a Python loop, many take numpy: the same walk must give the same times,
+    including moves below the re-placing threshold and robots leaving the arena."""
+    rng = np.random.default_rng(7)
+    arena = Arena(np.zeros((150, 150), bool), 0.1)
+    walks = np.cumsum(rng.normal(0.0, 0.2, (200, 6, 2)), axis=0) + 7.5
+    walks[50:60, 2] = walks[50, 2] + rng.normal(0.0, 0.002, (10, 2))   # creeping: under 1 cm a step
+    walks[:, 5] *= 2.2                                                   # wanders out of the arena
+    times = []
+    for few_robots in (32, 0):
+        world = SimpleNamespace(arena=arena, poses=None, time_s=0.0)
+        reporter = CoverageReporter.paper(world)
+        reporter.few_robots = few_robots
+        for step, xy in enumerate(walks, 1):
+            world.time_s = step * 0.1
+            world.poses = np.column_stack([xy, np.zeros(len(xy))])
+            reporter.record(world)
+        times.append(reporter.first_visit_s)
+    assert 40 < np.isfinite(times[0]).sum() < 225
+    assert np.array_equal(times[0], times[1])
