@@ -41,6 +41,18 @@ def _movingai(spec: ArenaSpec, rng: np.random.Generator) -> tuple[np.ndarray, fl
     return grid, cell, []
 
 
+def _shipped(folder: str) -> Callable:
+    """A kind made of the maps buzzpy ships (sim/movingai): the seed picks the map, so that a
+    sweep's seeds go through every map in turn, as the paper ran every map of a set."""
+    def build(spec: ArenaSpec, rng: np.random.Generator):
+        from buzzpy.sim.maps import shipped_maps
+        maps = shipped_maps(folder)
+        path = maps[spec.seed % len(maps)]
+        grid, cell = scale_to(read_movingai(path), spec.size_m)
+        return grid, cell, [], f"{folder}:{os.path.basename(path).split('.')[0]}"
+    return build
+
+
 def _generated(make: Callable) -> Callable:
     def build(spec: ArenaSpec, rng: np.random.Generator):
         cell = spec.options.get("cell_m", generators.CELL_M)
@@ -74,6 +86,8 @@ ARENAS: dict[str, Callable] = {
     "urban": _generated(generators.urban),
     "maze": _generated(generators.maze),
     "forest": _forest,
+    "street": _shipped("street"),    # MovingAI city maps, as the paper's urban arenas
+    "mazes": _shipped("maze"),       # MovingAI maze512-32 mazes, as the paper's maze arenas
 }
 
 
@@ -82,12 +96,13 @@ def build(spec: ArenaSpec) -> Arena:
     if spec.size_m <= 0:
         raise ValueError("the arena size must be positive")
     rng = np.random.default_rng(spec.seed)
-    if spec.kind.endswith(".map") or os.path.sep in spec.kind:
+    if spec.kind.endswith((".map", ".map.gz")) or os.path.sep in spec.kind:
         grid, cell, trees = _movingai(spec, rng)
         name = os.path.basename(spec.kind)
     elif spec.kind in ARENAS:
-        grid, cell, trees = ARENAS[spec.kind](spec, rng)
-        name = spec.kind
+        made = ARENAS[spec.kind](spec, rng)    # (grid, cell, trees[, name])
+        grid, cell, trees = made[:3]
+        name = made[3] if len(made) > 3 else spec.kind
     else:
         raise ValueError(f"unknown arena {spec.kind!r}: use one of {', '.join(ARENAS)} or a .map file")
     return finish(grid, cell, f"{name}-{spec.size_m:g}m", home=spec.home, n_targets=spec.targets,

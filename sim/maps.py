@@ -5,10 +5,20 @@ One file spans 30 m; 60 m tiles it 2x2, 120 m 4x4, and 15 m keeps its central ha
 """
 from __future__ import annotations
 
+import gzip
+import os
+
 import numpy as np
 
 FREE, BLOCKED = set(".GSW"), set("@OT")
 FILE_SPAN_M = 30.0
+SHIPPED = os.path.join(os.path.dirname(__file__), "movingai")   # maps that come with buzzpy
+
+
+def shipped_maps(folder: str) -> list[str]:
+    """The shipped maps of one set (``street`` or ``maze``), in name order."""
+    where = os.path.join(SHIPPED, folder)
+    return sorted(os.path.join(where, name) for name in os.listdir(where) if name.endswith((".map", ".map.gz")))
 
 
 class MapFormatError(ValueError):
@@ -18,7 +28,8 @@ class MapFormatError(ValueError):
 def read_movingai(path: str) -> np.ndarray:
     """The obstacle grid of a map file, flipped so that row 0 is the bottom (south)."""
     try:
-        with open(path, encoding="ascii", errors="strict") as f:
+        opener = gzip.open if path.endswith(".gz") else open
+        with opener(path, "rt", encoding="ascii", errors="strict") as f:
             lines = f.read().splitlines()
     except (OSError, UnicodeDecodeError) as err:
         raise MapFormatError(f"{path}: cannot read map: {err}") from None

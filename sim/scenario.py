@@ -7,7 +7,7 @@ time_limit_s = 600
 step_hz = 10
 
 [arena]
-kind = "urban"        # urban, maze, forest, empty, or a MovingAI .map file
+kind = "urban"        # urban, maze, forest, empty, street, mazes, or a MovingAI .map file
 size_m = 30           # 15, 30, 60 or 120
 targets = 1
 

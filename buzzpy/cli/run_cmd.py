@@ -23,7 +23,7 @@ def add_arguments(p) -> None:
     p.add_argument("script", nargs="?", help="the .bzz script every robot runs (or the scenario's script)")
     sim = p.add_argument_group("simulator")
     sim.add_argument("--scenario", metavar="S.toml", help="a scenario file; the flags below override it")
-    sim.add_argument("--arena", help="urban, maze, forest, empty, or a MovingAI .map file (default urban)")
+    sim.add_argument("--arena", help="urban, maze, forest, empty (generated), street, mazes (MovingAI maps shipped with buzzpy, picked by the seed), or a MovingAI .map file (default urban)")
     sim.add_argument("--size", type=float, help="arena side in metres: 15, 30, 60 or 120 (default 30)")
     sim.add_argument("--guides", type=int, help="number of guide robots")
     sim.add_argument("--workers", type=int, help="number of worker robots")

@@ -64,9 +64,9 @@ def with_paper(table: pd.DataFrame) -> pd.DataFrame:
 
 def _paper_explored(r) -> float | None:
     if r.strategy == "hierarchical" and int(r.workers) == 10:
-        return paper.HIERARCHICAL_EXPLORED.get((r.arena_kind, int(r.size_m), int(r.guides)))
+        return paper.HIERARCHICAL_EXPLORED.get((paper.paper_kind(r.arena_kind), int(r.size_m), int(r.guides)))
     if r.strategy == "egalitarian" and int(r.workers) == 16:
-        return paper.EGALITARIAN_EXPLORED_16.get((r.arena_kind, int(r.size_m)))
+        return paper.EGALITARIAN_EXPLORED_16.get((paper.paper_kind(r.arena_kind), int(r.size_m)))
     return None
 
 

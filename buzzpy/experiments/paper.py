@@ -43,8 +43,17 @@ SUCCESS_CLAIMS = (
 NOT_SIGNIFICANT_GUIDE_PAIRS = ((6, 8), (8, 10))
 
 
+# Our arena kinds that stand for the paper's: the MovingAI maps it used, and our generators
+PAPER_KIND = {"street": "urban", "mazes": "maze"}
+
+
+def paper_kind(kind: str) -> str:
+    """The paper's arena type ("urban", "maze", "forest") for one of our arena kinds."""
+    return PAPER_KIND.get(kind, kind)
+
+
 def hierarchical_time(kind: str, size_m: float, guides: int) -> float | None:
-    times = HIERARCHICAL_TIME_S.get((kind, int(size_m)))
+    times = HIERARCHICAL_TIME_S.get((paper_kind(kind), int(size_m)))
     if times is None or guides not in GUIDE_COUNTS:
         return None
     return float(times[GUIDE_COUNTS.index(guides)])

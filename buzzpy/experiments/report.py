@@ -63,7 +63,7 @@ def plot_time_vs_guides(table: pd.DataFrame, path: str) -> bool:
         for i, (size, group) in enumerate(hier[hier["arena_kind"] == kind].groupby("size_m")):
             group = group.sort_values("guides")
             line, = ax.plot(group["guides"], group["mean_normalised_time"], marker="o", label=f"{size:g} m")
-            ref = paper.HIERARCHICAL_TIME_S.get((kind, int(size)))
+            ref = paper.HIERARCHICAL_TIME_S.get((paper.paper_kind(kind), int(size)))
             if ref:
                 ax.plot(paper.GUIDE_COUNTS, [t / 12000 for t in ref], linestyle="--", color=line.get_color(),
                         alpha=0.6, label=f"{size:g} m (paper)")

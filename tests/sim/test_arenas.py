@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -72,6 +73,23 @@ def test_shared_maps_build_into_connected_arenas(name, size):
     assert reach.sum() == arena.free_cells()          # unreachable pockets were sealed
     assert arena.free_cells() > 0.4 * arena.grid.size  # and tiles are joined, not sealed off
     assert all(arena.is_free(*t) for t in arena.targets)
+
+
+@pytest.mark.parametrize("kind, folder", [("street", "street"), ("mazes", "maze")])
+def test_shipped_maps_are_picked_by_the_seed_and_tiled(kind, folder):
+    from buzzpy.sim.maps import shipped_maps
+    maps = shipped_maps(folder)
+    assert len(maps) >= 7
+    names = [build(ArenaSpec(kind, 30, seed=seed)).name for seed in range(len(maps) + 1)]
+    assert len(set(names[:-1])) == len(maps)            # every seed of a cycle, another map
+    assert names[-1] == names[0]                          # then round again
+    assert names[1] == f"{folder}:{os.path.basename(maps[1]).split('.')[0]}-30m"
+    small, tiled = build(ArenaSpec(kind, 30, seed=1)), build(ArenaSpec(kind, 60, seed=1))
+    assert np.array_equal(small.grid, read_movingai(maps[1]) | small.grid)   # the file, plus sealed pockets
+    assert tiled.grid.shape == (2 * small.grid.shape[0], 2 * small.grid.shape[1])
+    reach = reachable_from(tiled.grid, tiled.cell_of(*tiled.home))
+    assert reach.sum() == tiled.free_cells() > 0.3 * tiled.grid.size
+    assert all(tiled.is_free(*t) for t in tiled.targets)
 
 
 @pytest.mark.parametrize("kind", ["urban", "maze", "forest", "empty"])
