@@ -152,9 +152,12 @@ class World:
         self._readings = self._sense()
         self.started = False
 
-    def require(self, devices) -> None:
-        """Compute these devices even if the script never names their globals (natives read them)."""
+    def require(self, devices, publish: bool = False) -> None:
+        """Compute these devices even if the script never names their globals (natives read
+        them); ``publish`` also sets their globals every step (a prompt may name any of them)."""
         self.used = self.used | frozenset(devices)
+        if publish:
+            self.published = self.published | frozenset(devices)
         self._readings = self._sense()
 
     def start(self) -> None:

@@ -351,7 +351,7 @@ def harness_debugger(script: str, n: int, topology: str = "line", seed: int = 0,
 def world_debugger(world, output: Callable[[str], None] = print) -> Console:
     """A console on a simulated world, before its first step."""
     from buzzpy.publish import SENSOR_GLOBALS
-    world.require(SENSOR_GLOBALS)    # every sensor global the robot has, for the prompt to read
+    world.require(SENSOR_GLOBALS, publish=True)    # every sensor global the robot has, for the prompt to read
     robots = {r.rid: r.robot for r in world.robots}
     target = SwarmTarget(lambda: robots, world.step, lambda: world.steps)
     world.start()
