@@ -50,6 +50,9 @@ class Scenario:
     line_of_sight: bool = False
     budget_bytes: int = 500
     max_speed_mps: float = 0.75
+    # how far a robot detects the radiation source; the paper's Fig. A4 doubles the workers'
+    guide_sensing_m: float = 5.0
+    worker_sensing_m: float = 5.0
     substeps: int = 5
     mission: bool | None = None                 # the cleanup mission's natives and criteria; None: if the script uses them
     placement: str = "home"                     # "home": packed around home; "random": anywhere reachable
@@ -84,6 +87,8 @@ class Scenario:
             problems.append("budget_bytes must be at least 8")
         if self.max_speed_mps <= 0:
             problems.append("max_speed_mps must be positive")
+        if self.guide_sensing_m <= 0 or self.worker_sensing_m <= 0:
+            problems.append("guide_sensing_m and worker_sensing_m must be positive")
         if self.placement not in ("home", "random"):
             problems.append("placement must be 'home' or 'random'")
         if self.latency_steps < 1:
@@ -120,7 +125,7 @@ class Scenario:
         if "home" in spec_args and spec_args["home"] is not None:
             spec_args["home"] = tuple(spec_args["home"])
         kind = spec_args.get("kind", "urban")
-        if kind.endswith(".map") and not os.path.isabs(kind):
+        if kind.endswith((".map", ".map.gz")) and not os.path.isabs(kind):
             spec_args["kind"] = os.path.normpath(os.path.join(base_dir, kind))
         spec = ArenaSpec(**spec_args, options={**spec_args.get("options", {}), **options})
         if "script" in data and data["script"] and not os.path.isabs(data["script"]):

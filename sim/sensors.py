@@ -136,8 +136,10 @@ def close_pairs(positions: np.ndarray, within_m: float) -> tuple[np.ndarray, np.
     return i, j, d[i, j]
 
 
-def radiation(positions: np.ndarray, targets: list[tuple[float, float]], range_m: float = 5.0) -> tuple[np.ndarray, np.ndarray]:
-    """(detected [N] bool, intensity [N] in 0..1): intensity 1/(1 + d^2) of the nearest target within range."""
+def radiation(positions: np.ndarray, targets: list[tuple[float, float]],
+              range_m: float | np.ndarray = 5.0) -> tuple[np.ndarray, np.ndarray]:
+    """(detected [N] bool, intensity [N] in 0..1): intensity 1/(1 + d^2) of the nearest target
+    within range (one range for all, or one per robot)."""
     if not targets:
         n = len(positions)
         return np.zeros(n, bool), np.zeros(n)

@@ -12,7 +12,7 @@ from buzzpy.sim.arena import finish
 from buzzpy.sim.arenas import ArenaSpec
 from buzzpy.sim.physics import Physics, merge_rectangles
 from buzzpy.sim.robots import RADIUS_M
-from buzzpy.sim.scenario import Scenario
+from buzzpy.sim.scenario import Scenario, ScenarioError
 from buzzpy.sim.world import World
 
 
@@ -135,6 +135,29 @@ def test_workers_get_no_position_and_guides_do(tmp_path):
     assert [guide.get_global(k) for k in ("has_position", "has_lidar", "has_sonar")] == [1, 1, 1]
     assert [worker.get_global(k) for k in ("has_position", "has_lidar", "has_sonar")] == [0, 0, 1]
     assert isinstance(worker.get_global("yaw"), float)  # a worker knows its heading
+
+
+def test_each_kind_detects_the_source_within_its_own_sensing_range(tmp_path):
+    """The paper doubles the workers' sensing range (Fig. A4): a scenario sets it per kind."""
+    src = "function step() { seen = radiation.detected }"
+    world = make_world(src, tmp_path, arena=ArenaSpec("empty", 30, target_angles_deg=(45.0,)), guides=3,
+                       workers=3, placement="random", seed=4, worker_sensing_m=10.0)
+    world.step()
+    for who in (0, 3):            # the source 7 m from a guide, then 7 m from a worker
+        world.arena.targets[:] = [tuple(world.poses[who, :2] + np.array([0.0, 7.0]))]
+        world.step()
+        target = np.asarray(world.arena.targets[0])
+        for r in world.robots:
+            d = float(np.hypot(*(world.poses[r.index, :2] - target)))
+            reach = 5.0 if r.kind.name == "guide" else 10.0
+            assert r.robot.vm.get_global("seen") == (1 if d <= reach else 0)
+        assert world.robots[who].robot.vm.get_global("seen") == (0 if who == 0 else 1)
+    for d_m in (4.0, 7.0, 12.0):    # the scenario's ranges, at chosen distances
+        spot = np.array([[target[0] - d_m, target[1], 0.0]] * 2)
+        detected, _ = sensors.radiation(spot, world.arena.targets, np.array([5.0, 10.0]))
+        assert detected.tolist() == [d_m <= 5.0, d_m <= 10.0]
+    with pytest.raises(ScenarioError, match="sensing"):
+        Scenario(script="x.bzz", worker_sensing_m=0.0).validated()
 
 
 def test_the_same_seed_gives_the_same_trajectory(tmp_path):
