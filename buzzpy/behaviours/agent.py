@@ -8,9 +8,9 @@ a guide also its position, its lidar and the map built from it. The simulator an
 hardware host make agents the same way (research/MISSION.md §1, §3, §4).
 
 Worker natives: ``sgba_explore()``, ``sgba_home()``, ``seek_target()``,
-``seek_neighbor(rid, stop_cm)``, ``follow(rid, stop_cm)``, ``hold()``.
+``seek_neighbor(rid, stop_cm)``, ``follow(rid, stop_cm[, speed_mps])``, ``hold()``.
 Guide natives: ``explore()``, ``go_home()``, ``approach_home()``, ``go_to(x, y[, speed])``,
-``seek_target()``, ``target_estimate()``, ``forget_target()``, ``follow(rid, stop_cm)``,
+``seek_target()``, ``target_estimate()``, ``forget_target()``, ``follow(rid, stop_cm[, speed_mps])``,
 ``hold()``, ``explored()``. ``follow`` integrates the robot's own wheel odometry (its
 displacement each step, in its own frame): a worker never sees its position.
 """
@@ -235,16 +235,18 @@ class MissionAgent:
 
     def _follow(self, vm, args):
         """Keep ``stop_cm`` behind neighbour ``rid`` along the way it went (breadcrumbs
-        in this robot's odometry frame); returns the distance in cm, nil if out of sight."""
+        in this robot's odometry frame), at up to ``speed_mps`` if given (the trail's own
+        top speed if not); returns the distance in cm, nil if out of sight."""
         target = self._sighted(vm, args)
         if target is None:
             return None
         other, stop, distance, azimuth = target
+        speed = float(expect_number(args[3])) if len(args) > 3 else None
         self.trail.observe(other, distance, azimuth)
         if distance <= stop:
             self._make_way(vm)    # close enough: wait, out of the parent's way
         else:
-            self._drive(*self.trail.step(distance, self._ranges(), stop, azimuth))
+            self._drive(*self.trail.step(distance, self._ranges(), stop, azimuth, speed))
         return f32(distance * 100.0)
 
     # ------------------------------------------------------------ workers

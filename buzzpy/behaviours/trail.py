@@ -70,10 +70,11 @@ class TrailFollower:
         if not self.crumbs or math.dist(point, self.crumbs[-1]) >= self.params.spacing_m:
             self.crumbs.append(point)
 
-    def step(self, distance_m: float, r: Ranges, stop_m: float, bearing: float = math.pi) -> tuple[float, float]:
+    def step(self, distance_m: float, r: Ranges, stop_m: float, bearing: float = math.pi,
+             speed_mps: float | None = None) -> tuple[float, float]:
         """(forward, turn) along the trail; stops ``stop_m`` from the parent (call observe first).
         ``bearing`` is the parent's: when it is nearly ahead with nothing nearer in the way,
-        the robot heads straight for it."""
+        the robot heads straight for it. ``speed_mps`` overrides the parameters' top speed."""
         if distance_m <= stop_m:
             return 0.0, 0.0
         o, p = self.odometry, self.params
@@ -104,8 +105,8 @@ class TrailFollower:
                 return -0.1, self._turn
         # slow down as the parent gets near, whatever crumb is being chased
         scale = min(1.0, (distance_m - stop_m) / 0.5)
-        return toward(max(crumb_distance, stop_m + 0.5), crumb_bearing, r, stop_m,
-                      speed_mps=p.speed_mps * max(scale, 0.2))
+        top = p.speed_mps if speed_mps is None else speed_mps
+        return toward(max(crumb_distance, stop_m + 0.5), crumb_bearing, r, stop_m, speed_mps=top * max(scale, 0.2))
 
     @staticmethod
     def _in_clear_view(distance_m: float, bearing: float, r: Ranges) -> bool:

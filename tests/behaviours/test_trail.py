@@ -70,3 +70,12 @@ def test_a_pinned_follower_backs_off_and_tries_again():
     f.observe(1, 2.0, 0.0)
     commands = [f.step(2.0, OPEN, 0.7, 0.3) for _ in range(f.params.stuck_steps + 3)]   # it never moves
     assert any(v < 0 for v, _ in commands)
+
+
+def test_a_follower_given_a_top_speed_keeps_to_it():
+    follower = TrailFollower()
+    follower.observe(7, 3.0, 0.0)
+    default = follower.step(3.0, OPEN, 0.7, 0.0)[0]
+    assert math.isclose(default, follower.params.speed_mps, rel_tol=0.05)
+    faster = follower.step(3.0, OPEN, 0.7, 0.0, speed_mps=0.75)[0]
+    assert math.isclose(faster, 0.75, rel_tol=0.05) and faster > default
