@@ -23,7 +23,8 @@ def _pyplot():
 
 
 def _panels(plt, kinds: list[str], ylabel: str):
-    fig, axes = plt.subplots(1, len(kinds), figsize=(4.2 * len(kinds), 3.6), squeeze=False, sharey=True)
+    # wide enough for the figure title even with a single panel
+    fig, axes = plt.subplots(1, len(kinds), figsize=(max(4.2 * len(kinds), 7.0), 3.6), squeeze=False, sharey=True)
     for ax, kind in zip(axes[0], kinds):
         ax.set_title(kind)
         ax.grid(alpha=0.3)
