@@ -9,7 +9,7 @@ import numpy as np
 
 from buzzpy.sim import generators
 from buzzpy.sim.arena import Arena, finish
-from buzzpy.sim.maps import read_movingai, scale_to
+from buzzpy.sim.maps import read_movingai, scale_to, shipped_maps
 
 SIZES_M = (15, 30, 60, 120)
 
@@ -36,21 +36,21 @@ class ArenaSpec:
         return target_angles(self.targets, corner=self.seed % 4)
 
 
-def _movingai(spec: ArenaSpec, rng: np.random.Generator) -> tuple[np.ndarray, float, list]:
-    grid, cell = scale_to(read_movingai(spec.kind), spec.size_m)
-    return grid, cell, []
+# Kinds made of the MovingAI maps buzzpy ships (sim/movingai), by folder: the seed picks the
+# map, so that a sweep's seeds go through every map in turn, as the paper ran every map of a set.
+SHIPPED_KINDS = {"street": "street", "mazes": "maze"}
 
 
-def _shipped(folder: str) -> Callable:
-    """A kind made of the maps buzzpy ships (sim/movingai): the seed picks the map, so that a
-    sweep's seeds go through every map in turn, as the paper ran every map of a set."""
-    def build(spec: ArenaSpec, rng: np.random.Generator):
-        from buzzpy.sim.maps import shipped_maps
-        maps = shipped_maps(folder)
-        path = maps[spec.seed % len(maps)]
-        grid, cell = scale_to(read_movingai(path), spec.size_m)
-        return grid, cell, [], f"{folder}:{os.path.basename(path).split('.')[0]}"
-    return build
+def _map_file(spec: ArenaSpec) -> tuple[str, str] | None:
+    """(path, name) of the MovingAI file an arena is made of, or None for a generated kind."""
+    if spec.kind.endswith((".map", ".map.gz")) or os.path.sep in spec.kind:
+        return spec.kind, os.path.basename(spec.kind)
+    folder = SHIPPED_KINDS.get(spec.kind)
+    if folder is None:
+        return None
+    maps = shipped_maps(folder)
+    path = maps[spec.seed % len(maps)]
+    return path, f"{folder}:{os.path.basename(path).split('.')[0]}"
 
 
 def _generated(make: Callable) -> Callable:
@@ -86,8 +86,6 @@ ARENAS: dict[str, Callable] = {
     "urban": _generated(generators.urban),
     "maze": _generated(generators.maze),
     "forest": _forest,
-    "street": _shipped("street"),    # MovingAI city maps, as the paper's urban arenas
-    "mazes": _shipped("maze"),       # MovingAI maze512-32 mazes, as the paper's maze arenas
 }
 
 
@@ -96,14 +94,16 @@ def build(spec: ArenaSpec) -> Arena:
     if spec.size_m <= 0:
         raise ValueError("the arena size must be positive")
     rng = np.random.default_rng(spec.seed)
-    if spec.kind.endswith((".map", ".map.gz")) or os.path.sep in spec.kind:
-        grid, cell, trees = _movingai(spec, rng)
-        name = os.path.basename(spec.kind)
+    map_file = _map_file(spec)
+    if map_file is not None:
+        path, name = map_file
+        grid, cell = scale_to(read_movingai(path), spec.size_m)
+        trees: list = []
     elif spec.kind in ARENAS:
-        made = ARENAS[spec.kind](spec, rng)    # (grid, cell, trees[, name])
-        grid, cell, trees = made[:3]
-        name = made[3] if len(made) > 3 else spec.kind
+        grid, cell, trees = ARENAS[spec.kind](spec, rng)
+        name = spec.kind
     else:
-        raise ValueError(f"unknown arena {spec.kind!r}: use one of {', '.join(ARENAS)} or a .map file")
+        kinds = ", ".join([*ARENAS, *SHIPPED_KINDS])
+        raise ValueError(f"unknown arena {spec.kind!r}: use one of {kinds} or a .map file")
     return finish(grid, cell, f"{name}-{spec.size_m:g}m", home=spec.home, n_targets=spec.targets,
                   target_angles_deg=spec.angles(), cylinders=trees)

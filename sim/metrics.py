@@ -80,7 +80,7 @@ class CoverageReporter:
     gives its Table 4 values within a few per cent, where 0.5 m cells and the centre alone
     (``fine``, kept as ``explored_area_fine``) give about a third of them."""
 
-    few_robots = 32     # up to this many, footprints are placed by a Python loop (same result)
+    few_robots = 32     # up to this many robots, cells are placed by a Python loop (same result)
 
     def __init__(self, world, cell_m: float = FINE_CELL_M, footprint_m: float = 0.0):
         self.k = max(1, int(round(cell_m / world.arena.cell_m)))
@@ -104,7 +104,7 @@ class CoverageReporter:
             self._record_footprint(world)
             return
         rows, cols = self.first_visit_s.shape
-        if len(world.poses) <= 32:  # for a few robots a Python loop is cheaper than numpy's calls
+        if len(world.poses) <= self.few_robots:  # then a Python loop is cheaper than numpy's calls
             first, t, block = self.first_visit_s, world.time_s, self.block_m
             for x, y in world.poses[:, :2].tolist():
                 ix, iy = min(max(int(x / block), 0), cols - 1), min(max(int(y / block), 0), rows - 1)

@@ -33,8 +33,8 @@ def cast_rays(arena: Arena, origins: np.ndarray, angles: np.ndarray, start_m: fl
     rows, cols = arena.grid.shape
     # Robots with no obstacle within the rays' reach see nothing: march only the others'
     # rays (most robots, most of the time, for the short infrared and sonar rings).
-    at = (np.minimum(np.maximum((origins[:, 1] / cell).astype(np.int64), 0), rows - 1) * cols
-          + np.minimum(np.maximum((origins[:, 0] / cell).astype(np.int64), 0), cols - 1))
+    at = (_clamped((origins[:, 1] / cell).astype(np.int64), rows) * cols
+          + _clamped((origins[:, 0] / cell).astype(np.int64), cols))
     marched = arena.near_obstacles(int(math.ceil(ts[-1])) + 1)[at]
     if not marched.all():
         out = np.full((n, r), np.inf)
@@ -51,14 +51,16 @@ def _march(arena: Arena, origins: np.ndarray, angles: np.ndarray, start_m: float
     ox, oy = origins[:, 0, None, None] / cell, origins[:, 1, None, None] / cell
     ix = (ox + np.cos(angles)[..., None] * ts).astype(np.int32)      # [N, R, K]
     iy = (oy + np.sin(angles)[..., None] * ts).astype(np.int32)
-    # clamp to the grid (np.clip's Python wrapper costs more than the work here)
-    np.minimum(np.maximum(ix, 0, out=ix), cols - 1, out=ix)
-    np.minimum(np.maximum(iy, 0, out=iy), rows - 1, out=iy)
-    hit = arena.flat_grid[iy * cols + ix]
+    hit = arena.flat_grid[_clamped(iy, rows) * cols + _clamped(ix, cols)]
     first = hit.argmax(axis=2)
     dist = ts[first] * cell - start_m - step / 2
     any_hit = (first > 0) | hit[:, :, 0]  # argmax is 0 both for a hit at 0 and for no hit
     return np.where(any_hit, np.maximum(dist, 0.0), np.inf)
+
+
+def _clamped(index: np.ndarray, n: int) -> np.ndarray:
+    """Indices held inside 0..n-1, in place (np.clip's Python wrapper costs more than the work)."""
+    return np.minimum(np.maximum(index, 0, out=index), n - 1, out=index)
 
 
 @lru_cache(maxsize=64)
@@ -167,10 +169,6 @@ def line_of_sight(arena: Arena, a: np.ndarray, b: np.ndarray, step_m: float | No
     length = np.hypot(diff[:, 0], diff[:, 1])
     step = step_m or arena.cell_m / 2
     k = max(1, int(math.ceil(length.max() / step)))    # samples per segment, the same for all
-    return _segments_clear(arena, a, diff, k)
-
-
-def _segments_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, k: int) -> np.ndarray:
     f = (np.arange(1, k) / k)[None, :]                                   # [1, K-1] fractions
     rows, cols = arena.grid.shape
     cell = arena.cell_m
@@ -180,10 +178,7 @@ def _segments_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, k: int) -> np
     py = diff[:, 1, None] * f
     py += a[:, 1, None]
     py /= cell
-    ix = px.astype(np.int64)
-    iy = py.astype(np.int64)
-    np.minimum(np.maximum(ix, 0, out=ix), cols - 1, out=ix)
-    np.minimum(np.maximum(iy, 0, out=iy), rows - 1, out=iy)
+    iy = _clamped(py.astype(np.int64), rows)
     iy *= cols
-    iy += ix
+    iy += _clamped(px.astype(np.int64), cols)
     return ~arena.flat_grid[iy].any(axis=1)

@@ -135,7 +135,9 @@ class World:
         self.poses = self.physics.poses()
         self.rids = [r.rid for r in self.robots]
         self._carrying: dict[tuple[str, bool], tuple[np.ndarray, list[int]]] = {}
-        self._sensing: np.ndarray | None = None
+        # each robot's radiation detection range, by its kind
+        self._sensing = np.array([scenario.guide_sensing_m if r.kind.name == "guide" else scenario.worker_sensing_m
+                                  for r in self.robots])
         # Buzz reads globals only by names compiled into the program, so a sensor whose
         # global the script never names need not be published; it is computed only if
         # natives need it too (``require``), and then still not published.
@@ -290,7 +292,7 @@ class World:
             fill_ranger("ultrasound", sensors.RangerSpec(sensors.ULTRASOUND.angles, sensors.ULTRASOUND.min_m,
                                                          sensors.ULTRASOUND.max_m, noise.get("ultrasound_m", 0.0)))
         if wanted("radiation").any():
-            fill("radiation", sensors.radiation(poses, self.arena.targets, self._sensing_ranges()))
+            fill("radiation", sensors.radiation(poses, self.arena.targets, self._sensing))
         if wanted("beacon").any():
             fill("beacon", sensors.beacon(poses, self.arena.home, self.rng, noise_db=noise.get("beacon_db", 0.0)))
         lidar_robots = np.flatnonzero(wanted("lidar"))
@@ -301,14 +303,6 @@ class World:
                 out[k]["lidar"] = self._scans[1][row]
                 out[k]["lidar_static"] = self._scans[0][row]
         return out
-
-    def _sensing_ranges(self) -> np.ndarray:
-        """Each robot's radiation detection range, by its kind (the scenario's)."""
-        if self._sensing is None:
-            s = self.scenario
-            self._sensing = np.array([s.guide_sensing_m if r.kind.name == "guide" else s.worker_sensing_m
-                                      for r in self.robots])
-        return self._sensing
 
     def _carriers(self, device: str) -> tuple[np.ndarray, list[int]]:
         """(mask, indices) of the robots that carry ``device``, if the script uses it at all."""

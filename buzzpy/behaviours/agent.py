@@ -235,13 +235,13 @@ class MissionAgent:
 
     def _follow(self, vm, args):
         """Keep ``stop_cm`` behind neighbour ``rid`` along the way it went (breadcrumbs
-        in this robot's odometry frame), at up to ``speed_mps`` if given (the trail's own
-        top speed if not); returns the distance in cm, nil if out of sight."""
+        in this robot's odometry frame), at up to ``speed_mps`` if given and not nil (the
+        trail's own top speed if not); returns the distance in cm, nil if out of sight."""
         target = self._sighted(vm, args)
         if target is None:
             return None
         other, stop, distance, azimuth = target
-        speed = float(expect_number(args[3])) if len(args) > 3 else None
+        speed = float(expect_number(args[3])) if len(args) > 3 and args[3] is not None else None
         self.trail.observe(other, distance, azimuth)
         if distance <= stop:
             self._make_way(vm)    # close enough: wait, out of the parent's way
@@ -294,7 +294,7 @@ class MissionAgent:
 
     def _go_to(self, vm, args):
         dest = (float(expect_number(args[1])), float(expect_number(args[2])))
-        speed = float(expect_number(args[3])) if len(args) > 3 else None
+        speed = float(expect_number(args[3])) if len(args) > 3 and args[3] is not None else None
         return 1 if self._go(dest, speed_mps=speed) else 0
 
     def _go_home(self, vm, args):

@@ -36,7 +36,7 @@ class Stand_ins:
             "approach_home": lambda: None,
             "forget_target": lambda: None,
             "go_to": self.go_to,
-            "follow": lambda rid, stop: 150.0 if robot.rid in self.far else 60.0,
+            "follow": lambda rid, stop, speed=None: 150.0 if robot.rid in self.far else 60.0,
             "sgba_explore": lambda: "forward",
             "sgba_home": lambda: 1,
         }
@@ -190,7 +190,7 @@ def test_a_chain_member_that_dies_is_bypassed():
 
     def setup(robot):
         stand_ins.for_robot(robot)
-        robot.vm.register("follow", lambda rid, stop: None if rid in harness.down else 60.0)
+        robot.vm.register("follow", lambda rid, stop, speed=None: None if rid in harness.down else 60.0)
 
     harness = graph_harness(compile_file(str(MISSION)), 1 + N_WORKERS, "full", seed=3, setup=setup)
     harness.run(700)                                    # the chain is complete and moving
@@ -214,7 +214,7 @@ def test_a_chain_that_loses_its_leader_turns_round_behind_the_other_guide():
         if robot.rid == 1:                                  # a second guide, which finds nothing
             vm.set_global("robot_type", "guide")
             vm.set_global("radiation", {"detected": 0, "intensity": 0.0})
-        vm.register("follow", lambda rid, stop: None if rid in harness.down else 60.0)
+        vm.register("follow", lambda rid, stop, speed=None: None if rid in harness.down else 60.0)
         vm.register("go_to", lambda x, y, speed=None: 0)   # the chain never arrives: it keeps moving
 
     harness = graph_harness(compile_file(str(MISSION)), 2 + N_WORKERS, "full", seed=3, setup=setup)
