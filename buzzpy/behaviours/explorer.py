@@ -41,6 +41,7 @@ class Params:
     unknown_cost: float = 5.0
     min_frontier_cells: int = 3
     stall_s: float = 15.0            # no progress toward a goal for this long: give it up
+    go_stall_s: float = 10.0         # no progress on a go_to for this long: plan around the spot
     banned_radius_m: float = 1.5     # and avoid frontiers this close to it
     stall_arrive_m: float = 3.0      # a go_to stalled this close to its destination counts as arrived
     keep_goal_bonus: float = 0.25    # utility bonus of the frontier being pursued (no flip-flopping)
@@ -221,7 +222,7 @@ class Explorer:
             self._go_progress = (left, t)      # a new destination, or resuming after a pause
         elif left < self._go_progress[0] - 0.2:
             self._go_progress = (left, t)
-        elif t - self._go_progress[1] > 2 * p.stall_s:
+        elif t - self._go_progress[1] > p.go_stall_s:
             near_enough = d < (p.stall_arrive_m if stall_arrive_m is None else stall_arrive_m)
             if near_enough and self.sees(x, y, dest):
                 self.path = []

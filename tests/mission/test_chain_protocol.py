@@ -36,7 +36,7 @@ class Stand_ins:
             "approach_home": lambda: None,
             "forget_target": lambda: None,
             "go_to": self.go_to,
-            "follow": lambda rid, stop, speed=None: 150.0 if robot.rid in self.far else 60.0,
+            "follow": lambda rid, stop, speed=None: 400.0 if robot.rid in self.far else 60.0,   # 4 m: beyond WAIT_CM
             "sgba_explore": lambda: "forward",
             "sgba_home": lambda: 1,
         }
@@ -58,7 +58,7 @@ def run_protocol(stand_ins: Stand_ins, steps: int):
 def test_workers_are_elected_one_after_another_into_a_single_chain():
     h = run_protocol(Stand_ins(), 700)
     g = {rid: r.vm.globals for rid, r in h.robots.items()}
-    assert g[0]["state"] in ("lead",)
+    assert g[0]["state"] in ("lead", "done")      # leading the chain, or it has held the target
     workers = [rid for rid in g if rid != 0]
     assert all(g[w]["state"] == "committed" for w in workers)
     slots = sorted(g[w]["slot"] for w in workers)
@@ -175,7 +175,7 @@ def test_a_worker_lost_while_the_chain_forms_is_replaced_by_the_spare():
     stand_ins = Stand_ins()
     n = N_WORKERS + 1                                   # one spare
     harness = graph_harness(compile_file(str(MISSION)), 1 + n, "full", seed=3, setup=stand_ins.for_robot,
-                            faults=[Fault(1, 4.0, "kill")])   # the first elected (lowest cost), at step 40
+                            faults=[Fault(1, 1.5, "kill")])   # the first elected (lowest cost), collecting bids for slot 2
     harness.run(1500)
     alive = set(range(2, n + 1))
     g = chain_of(harness, {w for w in alive if harness.robots[w].vm.globals["state"] == "committed"})
