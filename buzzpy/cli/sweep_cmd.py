@@ -3,7 +3,8 @@
 ``[--workers N]`` worker processes on this machine (a Dask LocalCluster; 0 runs
 in this process, for debugging), or ``[--scheduler ADDRESS]`` a running Dask
 scheduler. ``[-o results.parquet]`` is where rows go; runs already in it are
-skipped, so an interrupted sweep resumes where it stopped.
+skipped, so an interrupted sweep resumes where it stopped. ``[--only KEY=VALUE]`` runs
+part of a sweep (a series, an arena kind, a number of guides) into the same file.
 """
 from __future__ import annotations
 
@@ -24,16 +25,21 @@ def add_arguments(p) -> None:
     p.add_argument("--retries", type=int, default=1, help="times a run is retried when its worker dies (default 1)")
     p.add_argument("--retry-errors", action="store_true", help="run again the runs recorded as errors")
     p.add_argument("--limit", type=int, help="run at most this many of the unfinished runs")
+    p.add_argument("--only", action="append", default=[], metavar="KEY=VALUE",
+                   help="only the runs with this series, seed or grid value (repeatable: all must "
+                   "match), e.g. --only series=hierarchical-30 --only arena.kind=street")
     p.add_argument("--dry-run", action="store_true", help="list what would run, run nothing")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no line per run")
 
 
 def run(args) -> int:
     from buzzpy.experiments.store import ResultStore, StoreError
-    from buzzpy.experiments.sweep import SweepError, load
+    from buzzpy.experiments.sweep import SweepError, load, select
     from buzzpy.sim.scenario import ScenarioError
     try:
         sweep = load(args.sweep)
+        if args.only:
+            sweep = select(sweep, args.only)
     except (SweepError, ScenarioError) as err:
         print(f"buzzpy sweep: {err}", file=sys.stderr)
         return 2

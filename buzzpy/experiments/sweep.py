@@ -29,7 +29,7 @@ import hashlib
 import itertools
 import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from buzzpy.sim.scenario import Scenario, ScenarioError, read_toml
 
@@ -154,6 +154,42 @@ def expand(data: dict, base_dir: str = ".") -> Sweep:
                 runs.append(Run(rid, name, seed, point, _as_input(checked.to_dict())))
     return Sweep(data.get("name", "sweep"), runs, float(data.get("wall_limit_s", DEFAULT_WALL_LIMIT_S)),
                  series=names)
+
+
+def select(sweep: Sweep, only: list[str]) -> Sweep:
+    """The runs whose series, seed and grid point match every ``KEY=VALUE`` of ``only``
+    (``series=hierarchical-30``, ``arena.kind=street``, ``robots.guides=2``). Run ids do not
+    change, so part of a sweep can be run into its results file and the rest later."""
+    runs = sweep.runs
+    for item in only:
+        key, sep, wanted = item.partition("=")
+        key, wanted = key.strip(), wanted.strip()
+        if not sep or not key:
+            raise SweepError(f"--only '{item}': expected KEY=VALUE, e.g. arena.kind=street")
+        keys = {"series", "seed"}.union(*(r.point for r in sweep.runs))
+        if key not in keys:
+            raise SweepError(f"--only '{item}': no series sets '{key}' (known: {', '.join(sorted(keys))})")
+        runs = [r for r in runs if _matches(_field(r, key), wanted)]
+    if not runs:
+        raise SweepError(f"no run of sweep '{sweep.name}' matches {' '.join(only)}")
+    return replace(sweep, runs=runs, series=[n for n in sweep.series if any(r.series == n for r in runs)])
+
+
+def _field(run: Run, key: str):
+    if key == "series":
+        return run.series
+    if key == "seed":
+        return run.seed
+    return run.point.get(key)
+
+
+def _matches(value, wanted: str) -> bool:
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        try:
+            return float(wanted) == float(value)
+        except ValueError:
+            return False
+    return str(value) == wanted
 
 
 def _as_input(resolved: dict) -> dict:

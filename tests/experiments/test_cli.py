@@ -23,6 +23,18 @@ def test_sweep_dry_run_then_run_then_resume_then_report(sweep_file, tmp_path):
     assert "8 runs" in (tmp_path / "rep" / "report.md").read_text()
 
 
+def test_only_runs_part_of_a_sweep_into_the_same_results(sweep_file, tmp_path):
+    p = buzzpy("sweep", sweep_file, "--workers", "0", "--only", "robots.workers=3", "--only", "robots.guides=1",
+               "-o", "r.parquet", cwd=tmp_path)
+    assert p.returncode == 0 and "0 already done, 2 run now" in p.stdout, p.stderr
+    p = buzzpy("sweep", sweep_file, "--dry-run", "-o", "r.parquet", cwd=tmp_path)
+    assert "total: 8 runs, 6 to do" in p.stdout        # the same runs as in the whole sweep
+    p = buzzpy("sweep", sweep_file, "--dry-run", "--only", "robots.colour=red", cwd=tmp_path)
+    assert p.returncode == 2 and "no series sets 'robots.colour'" in p.stderr and "robots.guides" in p.stderr
+    p = buzzpy("sweep", sweep_file, "--dry-run", "--only", "robots.workers=7", cwd=tmp_path)
+    assert p.returncode == 2 and "no run of sweep 'tiny' matches" in p.stderr
+
+
 def test_bad_input_gets_a_clear_error(tmp_path):
     (tmp_path / "bad.toml").write_text("seeds = [\n")
     p = buzzpy("sweep", "bad.toml", cwd=tmp_path)
