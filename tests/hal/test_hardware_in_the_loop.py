@@ -31,4 +31,8 @@ def test_a_small_mission_succeeds_with_every_robot_its_own_process():
     assert result.metrics["workers_at_targets"] == [3]
     for rid, out in result.robot_outputs.items():
         assert "error" not in out.split("dropped on arrival")[0].lower(), out[-2000:]
-        assert "dropped on arrival: none" in out and "bad_frames 0" in out
+        # packets from robots beyond radio range are dropped by design; nothing else may be
+        dropped = out.split("dropped on arrival: ")[1].split("\n")[0]
+        kinds = {} if dropped == "none" else dict(item.rsplit(" ", 1) for item in dropped.split(", "))
+        assert set(kinds) <= {"out_of_range"}, dropped
+        assert "bad_frames 0" in out
