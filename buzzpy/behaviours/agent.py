@@ -241,7 +241,7 @@ class MissionAgent:
         if target is None:
             return None
         other, stop, distance, azimuth = target
-        speed = float(expect_number(args[3])) if len(args) > 3 and args[3] is not None else None
+        speed = _optional_speed(args)
         self.trail.observe(other, distance, azimuth)
         if distance <= stop:
             self._make_way(vm)    # close enough: wait, out of the parent's way
@@ -294,8 +294,7 @@ class MissionAgent:
 
     def _go_to(self, vm, args):
         dest = (float(expect_number(args[1])), float(expect_number(args[2])))
-        speed = float(expect_number(args[3])) if len(args) > 3 and args[3] is not None else None
-        return 1 if self._go(dest, speed_mps=speed) else 0
+        return 1 if self._go(dest, speed_mps=_optional_speed(args)) else 0
 
     def _go_home(self, vm, args):
         c = self.config
@@ -333,3 +332,9 @@ class MissionAgent:
         self.ranges_to_source = []
         self.forgotten = True      # until it closes in on a source again (seek_target)
         return None
+
+
+def _optional_speed(args: list) -> float | None:
+    """A native's optional third argument, a speed in m/s: None when absent or nil (the
+    behaviour's own top speed), so that a script can pass a parameter that may be unset."""
+    return float(expect_number(args[3])) if len(args) > 3 and args[3] is not None else None

@@ -161,12 +161,12 @@ def select(sweep: Sweep, only: list[str]) -> Sweep:
     (``series=hierarchical-30``, ``arena.kind=street``, ``robots.guides=2``). Run ids do not
     change, so part of a sweep can be run into its results file and the rest later."""
     runs = sweep.runs
+    keys = {"series", "seed"}.union(*(r.point for r in sweep.runs))
     for item in only:
         key, sep, wanted = item.partition("=")
         key, wanted = key.strip(), wanted.strip()
         if not sep or not key:
             raise SweepError(f"--only '{item}': expected KEY=VALUE, e.g. arena.kind=street")
-        keys = {"series", "seed"}.union(*(r.point for r in sweep.runs))
         if key not in keys:
             raise SweepError(f"--only '{item}': no series sets '{key}' (known: {', '.join(sorted(keys))})")
         runs = [r for r in runs if _matches(_field(r, key), wanted)]

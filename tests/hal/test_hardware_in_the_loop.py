@@ -33,6 +33,5 @@ def test_a_small_mission_succeeds_with_every_robot_its_own_process():
         assert "error" not in out.split("dropped on arrival")[0].lower(), out[-2000:]
         # packets from robots beyond radio range are dropped by design; nothing else may be
         dropped = out.split("dropped on arrival: ")[1].split("\n")[0]
-        kinds = {} if dropped == "none" else dict(item.rsplit(" ", 1) for item in dropped.split(", "))
-        assert set(kinds) <= {"out_of_range"}, dropped
+        assert dropped == "none" or all(d.startswith("out_of_range ") for d in dropped.split(", ")), dropped
         assert "bad_frames 0" in out
