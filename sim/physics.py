@@ -148,9 +148,32 @@ class Physics:
         batch.set_space_bodies(self.space, self._motion, update)
 
     def advance(self, dt: float) -> None:
+        """``substeps`` steps of the space. pymunk's ``Space.step`` does its bookkeeping
+        (bodies added or removed, post-step callbacks) around chipmunk's step; nothing here
+        adds, removes or calls back during a step, so the substeps after the first call
+        chipmunk's step directly: the same computation, without the bookkeeping's cost
+        (about a third of the physics for a dozen robots)."""
         h = dt / self.substeps
-        for _ in range(self.substeps):
-            self.space.step(h)
+        self.space.step(h)
+        step, space = _CHIPMUNK_STEP, getattr(self.space, "_space", None)
+        if step is None or space is None:      # a pymunk without these internals
+            for _ in range(self.substeps - 1):
+                self.space.step(h)
+            return
+        for _ in range(self.substeps - 1):
+            step(space, h)
+
+
+def _chipmunk_step():
+    """chipmunk's own space step, as pymunk's ``Space.step`` calls it, or None."""
+    try:
+        from pymunk._chipmunk_cffi import lib
+    except ImportError:
+        return None
+    return getattr(lib, "cpSpaceStep", None)
+
+
+_CHIPMUNK_STEP = _chipmunk_step()
 
 
 def _border_mask(grid: np.ndarray) -> np.ndarray:

@@ -162,14 +162,59 @@ def beacon(positions: np.ndarray, home: tuple[float, float], rng: np.random.Gene
 
 
 def line_of_sight(arena: Arena, a: np.ndarray, b: np.ndarray, step_m: float | None = None) -> np.ndarray:
-    """For segment pairs a[P,2] -> b[P,2]: True where no obstacle cell lies between them."""
+    """For segment pairs a[P,2] -> b[P,2]: True where no obstacle cell lies between them.
+
+    Each segment is sampled every ``step_m`` (half a cell by default), all with as many
+    samples as the longest needs, and is clear when no sample falls in an obstacle cell.
+    Most segments cross open ground: those are found clear first from a few samples on the
+    grid of cells near an obstacle (``_surely_clear``), and only the others are sampled."""
     if len(a) == 0:
         return np.zeros(0, bool)
     diff = b - a
     length = np.hypot(diff[:, 0], diff[:, 1])
     step = step_m or arena.cell_m / 2
     k = max(1, int(math.ceil(length.max() / step)))    # samples per segment, the same for all
+    if len(a) < SURE_MIN_SEGMENTS:
+        return _sampled_clear(arena, a, diff, k)
+    clear = _surely_clear(arena, a, diff, length)
+    if clear.all():
+        return clear
+    doubt = np.flatnonzero(~clear)
+    clear[doubt] = _sampled_clear(arena, a[doubt], diff[doubt], k)
+    return clear
+
+
+# Reach, in cells, of the coarse test: segments are sampled every 2 * (reach - 1) cells.
+SURE_REACH_CELLS = 3
+# Fewer segments than this are sampled finely at once: the coarse test's own numpy calls
+# then cost more than it saves (12 robots among obstacles: 34 segments, a quarter surely clear).
+SURE_MIN_SEGMENTS = 64
+
+
+def _surely_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, length: np.ndarray) -> np.ndarray:
+    """True for segments that certainly cross no obstacle cell; False means "sample it".
+
+    Samples ``spacing`` apart leave every point of the segment within ``spacing / 2`` of
+    one, along both axes, so within ``reach`` cells of a sample's cell. Where no obstacle
+    lies within ``reach`` cells of any sample's cell (``Arena.near_obstacles``), no point of
+    the segment, and so none of ``_sampled_clear``'s samples, is in an obstacle cell: the
+    answer is the same as sampling it finely, at a tenth of the samples."""
+    reach = SURE_REACH_CELLS
+    cell = arena.cell_m
+    spacing = 2 * (reach - 1) * cell
+    m = max(1, int(math.ceil(length.max() / spacing)))
+    f = (np.arange(m + 1) / m)[None, :]                                   # [1, M+1], ends included
+    return ~arena.near_obstacles(reach)[_flat_cells(arena, a, diff, f)].any(axis=1)
+
+
+def _sampled_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, k: int) -> np.ndarray:
+    """True where none of the k - 1 inner points a + diff * i / k falls in an obstacle cell."""
     f = (np.arange(1, k) / k)[None, :]                                   # [1, K-1] fractions
+    return ~arena.flat_grid[_flat_cells(arena, a, diff, f)].any(axis=1)
+
+
+def _flat_cells(arena: Arena, a: np.ndarray, diff: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """[P, F] flat grid indices of the points a + diff * f (clamped to the grid)."""
     rows, cols = arena.grid.shape
     cell = arena.cell_m
     px = diff[:, 0, None] * f                 # in place from here: (a + diff * f) / cell
@@ -181,4 +226,4 @@ def line_of_sight(arena: Arena, a: np.ndarray, b: np.ndarray, step_m: float | No
     iy = _clamped(py.astype(np.int64), rows)
     iy *= cols
     iy += _clamped(px.astype(np.int64), cols)
-    return ~arena.flat_grid[iy].any(axis=1)
+    return iy

@@ -74,6 +74,8 @@ class Explorer:
         self._progress = (math.inf, 0.0)   # best distance to the goal so far, and when
         self._backoff, self._backoff_turn = 0, 0.0   # control steps left reversing off a wall, and the turn
         self.closed: list[tuple[int, int, float]] = []   # (cell x, cell y, until): squeezes found impassable
+        self._unreachable: tuple | None = None   # what the map was like when no frontier could be reached
+        self._no_way: tuple | None = None        # ... and when no path led to the destination
 
     # ---------------------------------------------------------------- map
     def observe(self, x: float, y: float, yaw: float, scan: np.ndarray, max_m: float) -> None:
@@ -102,6 +104,11 @@ class Explorer:
             blocked |= ~g.known()
         return blocked
 
+    def _planning_state(self, x: float, y: float) -> tuple:
+        """What every path from (x, y) depends on: the map's classes, the robot's cell and the
+        closed squeezes."""
+        return self.grid.classes(), self.grid.cell(x, y), tuple((cx, cy) for cx, cy, _ in self.closed)
+
     def _near_walls(self) -> np.ndarray:
         """Cells closer to a wall than the clearance: passable, but paths avoid them when a
         slightly longer way keeps the robot off the walls (wall ends are where robots snag)."""
@@ -111,8 +118,18 @@ class Explorer:
     # ---------------------------------------------------------------- exploring
     def choose_frontier(self, x: float, y: float, others: list[tuple[float, float]]) -> tuple[float, float] | None:
         """The best frontier reachable with walls grown by the margin; failing that, one
-        reachable between the walls themselves (a guide in a pocket between trees)."""
-        return self._choose_frontier_on(x, y, others, True) or self._choose_frontier_on(x, y, others, False)
+        reachable between the walls themselves (a guide in a pocket between trees).
+
+        A guide with no frontier in reach turns on the spot and asks again every step; the
+        answer is None again as long as nothing it depends on changed: the map's classes, the
+        robot's cell, the closed squeezes and the banned goals (the other guides' goals only
+        weigh the frontiers that can be reached)."""
+        situation = self._planning_state(x, y) + (tuple(self.banned),)
+        if situation == self._unreachable:
+            return None
+        best = self._choose_frontier_on(x, y, others, True) or self._choose_frontier_on(x, y, others, False)
+        self._unreachable = situation if best is None else None
+        return best
 
     def _choose_frontier_on(self, x: float, y: float, others: list[tuple[float, float]],
                             grown: bool) -> tuple[float, float] | None:
@@ -129,13 +146,16 @@ class Explorer:
         hx, hy = self.home
         best, best_u = None, -math.inf
         banned = self.banned
+        padded = None       # the field with an unreachable border, for judging cells by their neighbours
         for c in clusters:
             # the reachable cell of the cluster nearest its centroid
             costs = field_[c[:, 1], c[:, 0]]
             ok = np.isfinite(costs)
             if not ok.any():
                 # an inflated wall may cover the frontier itself: judge it from the cells beside it
-                costs = np.array([_near_cost(field_, cx, cy) for cx, cy in c.tolist()])
+                if padded is None:
+                    padded = np.pad(field_, 1, constant_values=math.inf)
+                costs = _near_cost(padded, c)
                 ok = np.isfinite(costs)
                 if not ok.any():
                     continue
@@ -290,9 +310,18 @@ class Explorer:
         """A path through mapped free space, which the robot has seen to be open (in a maze a
         short cut through unknown cells is usually a dead end); failing that, one that may
         cross unknown cells at a price; failing both, one between the walls themselves, which
-        only a pocket between trees needs (the clearance cost still keeps it off them)."""
-        return (self._plan_on(x, y, goal, known_only=True) or self._plan_on(x, y, goal, known_only=False)
+        only a pocket between trees needs (the clearance cost still keeps it off them).
+
+        A robot with no way to its destination asks again every step; as in
+        ``choose_frontier``, the answer stays "none" until its map's classes, its cell, the
+        closed squeezes or the destination change."""
+        situation = self._planning_state(x, y) + (goal,)
+        if situation == self._no_way:
+            return []
+        path = (self._plan_on(x, y, goal, known_only=True) or self._plan_on(x, y, goal, known_only=False)
                 or self._plan_on(x, y, goal, known_only=False, grown=False))
+        self._no_way = None if path else situation
+        return path
 
     def _plan_on(self, x: float, y: float, goal: tuple[float, float], known_only: bool,
                  grown: bool = True) -> list[tuple[float, float]]:
@@ -349,15 +378,11 @@ class Explorer:
         return v, max(-p.turn_radps, min(p.turn_radps, w + push))
 
 
-def _near_cost(field_: np.ndarray, x: int, y: int) -> float:
-    rows, cols = field_.shape
-    best = math.inf
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            nx, ny = x + dx, y + dy
-            if 0 <= nx < cols and 0 <= ny < rows:
-                best = min(best, field_[ny, nx])
-    return best
+def _near_cost(padded: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """The cheapest cost among each cell (ix, iy) and its 8 neighbours, on a cost field
+    padded with a border of inf."""
+    x, y = cells[:, 0] + 1, cells[:, 1] + 1
+    return np.min([padded[y + dy, x + dx] for dy in (-1, 0, 1) for dx in (-1, 0, 1)], axis=0)
 
 
 def trilaterate(samples: list[tuple[float, float, float]]) -> tuple[float, float] | None:

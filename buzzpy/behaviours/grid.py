@@ -24,6 +24,7 @@ class OccupancyGrid:
         self.logodds = np.zeros((n, n), dtype=np.int8)
         self.changed = np.zeros((n, n), dtype=bool)   # cells changed since the last map exchange
         self._scratch = np.zeros(n * n, dtype=bool)   # all False between scans
+        self._frontiers: tuple[bytes, int, list[np.ndarray]] | None = None   # the last answer, and its map
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -44,6 +45,12 @@ class OccupancyGrid:
 
     def known(self) -> np.ndarray:
         return self.logodds != 0
+
+    def classes(self) -> bytes:
+        """Every cell's class (-1 free, 0 unknown, 1 occupied) as bytes: all that frontiers
+        and paths depend on. Two equal answers mean the same map for planning, however
+        the log-odds themselves moved."""
+        return np.sign(self.logodds).tobytes()
 
     def integrate_scan(self, x: float, y: float, yaw: float, ranges: np.ndarray, max_m: float) -> None:
         """Update from one 360-degree scan taken at (x, y, yaw); ray 0 ahead, counter-clockwise."""
@@ -97,7 +104,18 @@ class OccupancyGrid:
         self.changed.ravel()[idx[changed]] = True
 
     def frontiers(self, min_size: int = 3) -> list[np.ndarray]:
-        """Clusters of frontier cells, each an [M, 2] array of (ix, iy), largest first."""
+        """Clusters of frontier cells, each an [M, 2] array of (ix, iy), largest first (not to
+        be modified: the list is kept, and given again while the map's classes stay the same;
+        a guide asks several times a step, and its map's classes rarely change between steps)."""
+        classes = self.classes()
+        cached = self._frontiers
+        if cached is not None and cached[1] == min_size and cached[0] == classes:
+            return cached[2]
+        found = self._find_frontiers(min_size)
+        self._frontiers = (classes, min_size, found)
+        return found
+
+    def _find_frontiers(self, min_size: int) -> list[np.ndarray]:
         free = self.free()
         unknown = ~self.known()
         near_unknown = np.zeros_like(free)
@@ -115,24 +133,34 @@ def _cells(index: np.ndarray, n: int) -> np.ndarray:
 
 
 def _clusters(mask: np.ndarray) -> list[np.ndarray]:
-    """8-connected components of a boolean mask, as arrays of (ix, iy)."""
-    seen = np.zeros_like(mask)
+    """8-connected components of a boolean mask, as arrays of (ix, iy), largest first.
+
+    Depth first from each unseen cell in row order, neighbours by dy then dx: the order
+    of each component's cells is part of the result (a frontier's goal cell is the first
+    of those nearest its centroid). The walk runs on flat indices of the mask padded with a
+    False border, over a set of the mask's cells: a few hundred of a map's 360,000."""
     rows, cols = mask.shape
+    w = cols + 2
+    padded = np.zeros((rows + 2, w), dtype=bool)
+    padded[1:-1, 1:-1] = mask
+    cells = np.flatnonzero(padded).tolist()
+    todo = set(cells)                   # in the mask and not reached yet
+    around = (-w - 1, -w, -w + 1, -1, 0, 1, w - 1, w, w + 1)
     out = []
-    for iy, ix in np.argwhere(mask).tolist():
-        if seen[iy, ix]:
+    for first in cells:
+        if first not in todo:
             continue
-        stack, members = [(iy, ix)], []
-        seen[iy, ix] = True
+        todo.discard(first)
+        stack, members = [first], []
         while stack:
-            y, x = stack.pop()
-            members.append((x, y))
-            for dy in (-1, 0, 1):
-                for dx in (-1, 0, 1):
-                    ny, nx = y + dy, x + dx
-                    if 0 <= ny < rows and 0 <= nx < cols and mask[ny, nx] and not seen[ny, nx]:
-                        seen[ny, nx] = True
-                        stack.append((ny, nx))
-        out.append(np.array(members))
+            i = stack.pop()
+            members.append(i)
+            for step in around:
+                j = i + step
+                if j in todo:
+                    todo.discard(j)
+                    stack.append(j)
+        flat = np.array(members)
+        out.append(np.stack([flat % w - 1, flat // w - 1], axis=1))
     out.sort(key=len, reverse=True)
     return out

@@ -40,59 +40,96 @@ def _prepare(blocked: np.ndarray, start: tuple[int, int]) -> np.ndarray:
 
 def _search(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] | None,
             extra_cost: np.ndarray | None, max_cost: float) -> np.ndarray:
-    """Dijkstra (no goal) or A* with the octile heuristic (goal), on flat cell indices."""
-    rows, cols = blocked.shape
+    """Dijkstra (no goal) or A* with the octile heuristic (goal), on the smallest window of
+    the grid that holds every open cell: a guide's map of a 120 m arena has 360,000 cells,
+    of which it has seen a few thousand, and blocked cells outside the window change nothing."""
     blocked = _prepare(blocked, start)
-    # pad with a blocked border so that neighbours never leave the grid
+    rows, cols = blocked.shape
+    open_rows = np.flatnonzero(~blocked.all(axis=1))
+    open_cols = np.flatnonzero(~blocked.all(axis=0))
+    r0, r1, c0, c1 = open_rows[0], open_rows[-1] + 1, open_cols[0], open_cols[-1] + 1  # start is open
+    window = (slice(r0, r1), slice(c0, c1))
+    extra = extra_cost[window] if extra_cost is not None else None
+    local_goal = (goal[0] - c0, goal[1] - r0) if goal is not None else None
+    dist = _search_window(blocked[window], (start[0] - c0, start[1] - r0), local_goal, extra, max_cost)
+    if dist.shape == blocked.shape:
+        return dist
+    field_ = np.full(blocked.shape, math.inf)
+    field_[window] = dist
+    return field_
+
+
+def _search_window(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] | None,
+                   extra_cost: np.ndarray | None, max_cost: float) -> np.ndarray:
+    """The search itself, on flat indices of the grid padded with a blocked border (so that
+    neighbours never leave it). Flat indices order cells as (y, x) do in any window, so the
+    heap breaks ties alike whatever the window."""
+    rows, cols = blocked.shape
     padded = np.ones((rows + 2, cols + 2), dtype=bool)
     padded[1:-1, 1:-1] = blocked
     w = cols + 2
     block = padded.ravel().tolist()
-    extra = None
+    ep = np.zeros((rows + 2, cols + 2))
     if extra_cost is not None:
-        ep = np.zeros((rows + 2, cols + 2))
         ep[1:-1, 1:-1] = extra_cost
-        extra = array("d", ep.ravel().tobytes())  # indexed like a list, made by one copy
+    extra = array("d", ep.ravel().tobytes())  # indexed like a list, made by one copy
+    # (c + step) + 0.0 is c + step exactly: no extra cost is an extra cost of zero
     inf = math.inf
     dist = [inf] * len(block)
     s = (start[1] + 1) * w + start[0] + 1
     dist[s] = 0.0
     straight = (1, -1, w, -w)
     diagonal = ((1 + w, 1, w), (1 - w, 1, -w), (-1 + w, -1, w), (-1 - w, -1, -w))
-    if goal is not None:
+    push, pop = heapq.heappush, heapq.heappop
+    if goal is None:
+        # Dijkstra: heap entries (cost, cell), popped in the order (0.0 + cost, cost, cell) would be
+        heap = [(0.0, s)]
+        while heap:
+            c, i = pop(heap)
+            if c > dist[i] or c > max_cost:
+                continue
+            for j in (i + 1, i - 1, i + w, i - w):
+                if not block[j]:
+                    nc = c + 1.0 + extra[j]
+                    if nc < dist[j]:
+                        dist[j] = nc
+                        push(heap, (nc, j))
+            for step, a, b in diagonal:
+                j = i + step
+                if not block[j] and not block[i + a] and not block[i + b]:   # no corner cutting
+                    nc = c + SQRT2 + extra[j]
+                    if nc < dist[j]:
+                        dist[j] = nc
+                        push(heap, (nc, j))
+    else:
         g = (goal[1] + 1) * w + goal[0] + 1
         gx, gy = goal[0] + 1, goal[1] + 1
 
         def h(i: int) -> float:
             dx, dy = abs(i % w - gx), abs(i // w - gy)
             return (dx + dy) + (SQRT2 - 2) * min(dx, dy)
-    else:
-        g = -1
 
-        def h(i: int) -> float:
-            return 0.0
-    heap = [(h(s), 0.0, s)]
-    push, pop = heapq.heappush, heapq.heappop
-    while heap:
-        _, c, i = pop(heap)
-        if c > dist[i] or c > max_cost:
-            continue
-        if i == g:
-            break
-        for step in straight:
-            j = i + step
-            if not block[j]:
-                nc = c + 1.0 + (extra[j] if extra is not None else 0.0)
-                if nc < dist[j]:
-                    dist[j] = nc
-                    push(heap, (nc + h(j), nc, j))
-        for step, a, b in diagonal:
-            j = i + step
-            if not block[j] and not block[i + a] and not block[i + b]:   # no corner cutting
-                nc = c + SQRT2 + (extra[j] if extra is not None else 0.0)
-                if nc < dist[j]:
-                    dist[j] = nc
-                    push(heap, (nc + h(j), nc, j))
+        heap = [(h(s), 0.0, s)]
+        while heap:
+            _, c, i = pop(heap)
+            if c > dist[i] or c > max_cost:
+                continue
+            if i == g:
+                break
+            for step in straight:
+                j = i + step
+                if not block[j]:
+                    nc = c + 1.0 + extra[j]
+                    if nc < dist[j]:
+                        dist[j] = nc
+                        push(heap, (nc + h(j), nc, j))
+            for step, a, b in diagonal:
+                j = i + step
+                if not block[j] and not block[i + a] and not block[i + b]:   # no corner cutting
+                    nc = c + SQRT2 + extra[j]
+                    if nc < dist[j]:
+                        dist[j] = nc
+                        push(heap, (nc + h(j), nc, j))
     return np.fromiter(dist, dtype=float, count=len(dist)).reshape(rows + 2, cols + 2)[1:-1, 1:-1]
 
 

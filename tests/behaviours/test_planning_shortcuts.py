@@ -1,0 +1,127 @@
+"""The planner's shortcuts give the answers the plain computation gives.
+
+A guide's map is mostly unknown; planning searches only the window of open cells, finds
+frontier clusters from the frontier cells alone, and does not search again while nothing
+that decides the answer has changed. Each of these must leave the answers unchanged (the
+mission's trajectories are compared bit for bit between versions)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given, settings, strategies as st
+
+from buzzpy.behaviours.explorer import Explorer
+from buzzpy.behaviours.grid import OccupancyGrid, _clusters
+from buzzpy.behaviours.planning import astar_field, cost_field
+
+grids = st.integers(0, 2**32 - 1).map(lambda seed: np.random.default_rng(seed))
+
+
+def _random_blocked(rng: np.random.Generator, rows: int, cols: int) -> np.ndarray:
+    return rng.random((rows, cols)) < rng.uniform(0.1, 0.5)
+
+
+@settings(max_examples=60, deadline=None)
+@given(grids, st.integers(1, 6), st.integers(1, 6), st.booleans())
+def test_a_field_does_not_depend_on_the_blocked_cells_around_the_open_ones(rng, pad_y, pad_x, with_goal):
+    """The same open cells inside a bigger, blocked grid give the same costs, to the bit."""
+    small = _random_blocked(rng, 12, 15)
+    extra = np.where(rng.random(small.shape) < 0.3, 2.0, 0.0)
+    start = (int(rng.integers(1, 14)), int(rng.integers(1, 11)))   # a start's neighbours are opened
+    goal = (int(rng.integers(15)), int(rng.integers(12)))
+    big = np.ones((12 + 2 * pad_y, 15 + 2 * pad_x), dtype=bool)
+    big[pad_y:pad_y + 12, pad_x:pad_x + 15] = small
+    big_extra = np.zeros(big.shape)
+    big_extra[pad_y:pad_y + 12, pad_x:pad_x + 15] = extra
+    if with_goal:
+        inner = astar_field(small, start, goal, extra)
+        outer = astar_field(big, (start[0] + pad_x, start[1] + pad_y), (goal[0] + pad_x, goal[1] + pad_y), big_extra)
+    else:
+        inner = cost_field(small, start, extra)
+        outer = cost_field(big, (start[0] + pad_x, start[1] + pad_y), big_extra)
+    assert np.array_equal(outer[pad_y:pad_y + 12, pad_x:pad_x + 15], inner)
+    outside = np.ones(big.shape, dtype=bool)
+    outside[pad_y:pad_y + 12, pad_x:pad_x + 15] = False
+    assert np.isinf(outer[outside]).all()
+
+
+def _clusters_cell_by_cell(mask: np.ndarray) -> list[list[tuple[int, int]]]:
+    """8-connected components, depth first from each unseen cell in row order, neighbours
+    by dy then dx: the order the planner's choice of goal cell depends on."""
+    rows, cols = mask.shape
+    seen = np.zeros_like(mask)
+    out = []
+    for iy in range(rows):
+        for ix in range(cols):
+            if not mask[iy, ix] or seen[iy, ix]:
+                continue
+            seen[iy, ix] = True
+            stack, members = [(iy, ix)], []
+            while stack:
+                y, x = stack.pop()
+                members.append((x, y))
+                for dy in (-1, 0, 1):
+                    for dx in (-1, 0, 1):
+                        ny, nx = y + dy, x + dx
+                        if 0 <= ny < rows and 0 <= nx < cols and mask[ny, nx] and not seen[ny, nx]:
+                            seen[ny, nx] = True
+                            stack.append((ny, nx))
+            out.append(members)
+    out.sort(key=len, reverse=True)
+    return out
+
+
+@settings(max_examples=60, deadline=None)
+@given(grids)
+def test_frontier_clusters_keep_their_cells_in_search_order(rng):
+    mask = rng.random((int(rng.integers(1, 20)), int(rng.integers(1, 20)))) < rng.uniform(0.05, 0.6)
+    found = [[tuple(cell) for cell in c.tolist()] for c in _clusters(mask)]
+    assert found == _clusters_cell_by_cell(mask)
+
+
+def _walled_in_explorer() -> Explorer:
+    """A guide in a closed room of known free cells; unknown space lies beyond the walls."""
+    ex = Explorer(size_m=12.0, home=(1.0, 1.0), preferred_rad=0.0)
+    g = ex.grid
+    g.logodds[:, :] = 0
+    g.logodds[2:13, 2:13] = 5            # walls ...
+    g.logodds[3:12, 3:12] = -5           # ... around a free room
+    g.logodds[5:10, 12] = -5             # a doorway, still closed by the wall's inflation
+    g.logodds[5:10, 13] = -5             # and the free cells beyond it, next to unknown space
+    g.logodds[4:11, 12] = 5
+    return ex
+
+
+def test_a_guide_asks_again_for_a_frontier_only_when_its_map_has_changed():
+    ex = _walled_in_explorer()
+    g = ex.grid
+    x, y = 1.5, 1.5
+    assert ex.choose_frontier(x, y, []) is None
+    assert ex.choose_frontier(x, y, []) is None          # nothing changed: the same answer
+    g.logodds[g.logodds > 0] = 10                         # confidence grows, the classes stay
+    assert ex.choose_frontier(x, y, []) is None
+    g.logodds[4:11, 12] = -5                              # the doorway seen open: a way out
+    goal = ex.choose_frontier(x, y, [])
+    assert goal is not None and goal[0] > 2.4
+
+
+def test_a_destination_out_of_reach_is_planned_again_once_the_map_opens():
+    ex = _walled_in_explorer()
+    g = ex.grid
+    dest = (10.0, 10.0)                                   # in unknown space, beyond the room's walls
+    assert ex._plan(1.5, 1.5, dest) == []
+    assert ex._plan(1.5, 1.5, dest) == []
+    g.logodds[4:11, 12] = -5                              # the doorway seen open
+    path = ex._plan(1.5, 1.5, dest)
+    assert path and math.dist(path[-1], dest) < 0.3
+
+
+def test_frontiers_follow_the_map_when_cells_are_written_directly():
+    g = OccupancyGrid(2.0, 0.2)
+    g.logodds[:, :5] = -5
+    first = g.frontiers(min_size=1)
+    assert len(first) == 1 and set(first[0][:, 0].tolist()) == {4}
+    g.logodds[:, 5:7] = -5
+    again = g.frontiers(min_size=1)
+    assert len(again) == 1 and set(again[0][:, 0].tolist()) == {6}
