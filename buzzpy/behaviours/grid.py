@@ -146,21 +146,23 @@ def _clusters(mask: np.ndarray) -> list[np.ndarray]:
     cells = np.flatnonzero(padded).tolist()
     todo = set(cells)                   # in the mask and not reached yet
     around = (-w - 1, -w, -w + 1, -1, 0, 1, w - 1, w, w + 1)
-    out = []
+    order, bounds = [], [0]             # every component's cells, one after the other
     for first in cells:
         if first not in todo:
             continue
         todo.discard(first)
-        stack, members = [first], []
+        stack = [first]
         while stack:
             i = stack.pop()
-            members.append(i)
+            order.append(i)
             for step in around:
                 j = i + step
                 if j in todo:
                     todo.discard(j)
                     stack.append(j)
-        flat = np.array(members)
-        out.append(np.stack([flat % w - 1, flat // w - 1], axis=1))
+        bounds.append(len(order))
+    flat = np.array(order, dtype=np.int64)
+    xy = np.stack([flat % w - 1, flat // w - 1], axis=1)
+    out = [xy[a:b] for a, b in zip(bounds, bounds[1:])]
     out.sort(key=len, reverse=True)
     return out

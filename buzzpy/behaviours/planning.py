@@ -47,7 +47,8 @@ def _search(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] |
     rows, cols = blocked.shape
     open_rows = np.flatnonzero(~blocked.all(axis=1))
     open_cols = np.flatnonzero(~blocked.all(axis=0))
-    r0, r1, c0, c1 = open_rows[0], open_rows[-1] + 1, open_cols[0], open_cols[-1] + 1  # start is open
+    # the start is open; Python ints, since numpy's would slow every index of the search
+    r0, r1, c0, c1 = int(open_rows[0]), int(open_rows[-1]) + 1, int(open_cols[0]), int(open_cols[-1]) + 1
     window = (slice(r0, r1), slice(c0, c1))
     extra = extra_cost[window] if extra_cost is not None else None
     local_goal = (goal[0] - c0, goal[1] - r0) if goal is not None else None
