@@ -75,63 +75,115 @@ def _search_window(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int,
         ep[1:-1, 1:-1] = extra_cost
     extra = array("d", ep.ravel().tobytes())  # indexed like a list, made by one copy
     # (c + step) + 0.0 is c + step exactly: no extra cost is an extra cost of zero
-    inf = math.inf
-    dist = [inf] * len(block)
+    dist = [math.inf] * len(block)
     s = (start[1] + 1) * w + start[0] + 1
     dist[s] = 0.0
+    if goal is None:
+        _dijkstra(block, extra, w, s, dist, max_cost)
+    else:
+        _astar(block, extra, w, s, (goal[1] + 1) * w + goal[0] + 1, dist)
+    return np.fromiter(dist, dtype=float, count=len(dist)).reshape(rows + 2, cols + 2)[1:-1, 1:-1]
+
+
+def _dijkstra(block: list, extra: array, w: int, s: int, dist: list, max_cost: float) -> None:
+    """Every cell's cost into ``dist``. Written out move by move, the four straight moves'
+    open cells reused by the diagonals: this loop is most of a guide's planning time."""
+    heap = [(0.0, s)]
+    push, pop = heapq.heappush, heapq.heappop
+    while heap:
+        c, i = pop(heap)
+        if c > dist[i] or c > max_cost:
+            continue
+        one, diagonal = c + 1.0, c + SQRT2
+        j = i + 1
+        east = not block[j]
+        if east:
+            nc = one + extra[j]
+            if nc < dist[j]:
+                dist[j] = nc
+                push(heap, (nc, j))
+        j = i - 1
+        west = not block[j]
+        if west:
+            nc = one + extra[j]
+            if nc < dist[j]:
+                dist[j] = nc
+                push(heap, (nc, j))
+        j = i + w
+        north = not block[j]
+        if north:
+            nc = one + extra[j]
+            if nc < dist[j]:
+                dist[j] = nc
+                push(heap, (nc, j))
+        j = i - w
+        south = not block[j]
+        if south:
+            nc = one + extra[j]
+            if nc < dist[j]:
+                dist[j] = nc
+                push(heap, (nc, j))
+        # a diagonal step needs both cells beside it open: no corner cutting
+        if north:
+            j = i + w + 1
+            if east and not block[j]:
+                nc = diagonal + extra[j]
+                if nc < dist[j]:
+                    dist[j] = nc
+                    push(heap, (nc, j))
+            j = i + w - 1
+            if west and not block[j]:
+                nc = diagonal + extra[j]
+                if nc < dist[j]:
+                    dist[j] = nc
+                    push(heap, (nc, j))
+        if south:
+            j = i - w + 1
+            if east and not block[j]:
+                nc = diagonal + extra[j]
+                if nc < dist[j]:
+                    dist[j] = nc
+                    push(heap, (nc, j))
+            j = i - w - 1
+            if west and not block[j]:
+                nc = diagonal + extra[j]
+                if nc < dist[j]:
+                    dist[j] = nc
+                    push(heap, (nc, j))
+
+
+def _astar(block: list, extra: array, w: int, s: int, g: int, dist: list) -> None:
+    """Costs into ``dist`` until the goal cell ``g`` is settled, with the octile heuristic."""
+    gx, gy = g % w, g // w
+
+    def h(i: int) -> float:
+        dx, dy = abs(i % w - gx), abs(i // w - gy)
+        return (dx + dy) + (SQRT2 - 2) * min(dx, dy)
+
     straight = (1, -1, w, -w)
     diagonal = ((1 + w, 1, w), (1 - w, 1, -w), (-1 + w, -1, w), (-1 - w, -1, -w))
+    heap = [(h(s), 0.0, s)]
     push, pop = heapq.heappush, heapq.heappop
-    if goal is None:
-        # Dijkstra: heap entries (cost, cell), popped in the order (0.0 + cost, cost, cell) would be
-        heap = [(0.0, s)]
-        while heap:
-            c, i = pop(heap)
-            if c > dist[i] or c > max_cost:
-                continue
-            for j in (i + 1, i - 1, i + w, i - w):
-                if not block[j]:
-                    nc = c + 1.0 + extra[j]
-                    if nc < dist[j]:
-                        dist[j] = nc
-                        push(heap, (nc, j))
-            for step, a, b in diagonal:
-                j = i + step
-                if not block[j] and not block[i + a] and not block[i + b]:   # no corner cutting
-                    nc = c + SQRT2 + extra[j]
-                    if nc < dist[j]:
-                        dist[j] = nc
-                        push(heap, (nc, j))
-    else:
-        g = (goal[1] + 1) * w + goal[0] + 1
-        gx, gy = goal[0] + 1, goal[1] + 1
-
-        def h(i: int) -> float:
-            dx, dy = abs(i % w - gx), abs(i // w - gy)
-            return (dx + dy) + (SQRT2 - 2) * min(dx, dy)
-
-        heap = [(h(s), 0.0, s)]
-        while heap:
-            _, c, i = pop(heap)
-            if c > dist[i] or c > max_cost:
-                continue
-            if i == g:
-                break
-            for step in straight:
-                j = i + step
-                if not block[j]:
-                    nc = c + 1.0 + extra[j]
-                    if nc < dist[j]:
-                        dist[j] = nc
-                        push(heap, (nc + h(j), nc, j))
-            for step, a, b in diagonal:
-                j = i + step
-                if not block[j] and not block[i + a] and not block[i + b]:   # no corner cutting
-                    nc = c + SQRT2 + extra[j]
-                    if nc < dist[j]:
-                        dist[j] = nc
-                        push(heap, (nc + h(j), nc, j))
-    return np.fromiter(dist, dtype=float, count=len(dist)).reshape(rows + 2, cols + 2)[1:-1, 1:-1]
+    while heap:
+        _, c, i = pop(heap)
+        if c > dist[i]:
+            continue
+        if i == g:
+            break
+        for step in straight:
+            j = i + step
+            if not block[j]:
+                nc = c + 1.0 + extra[j]
+                if nc < dist[j]:
+                    dist[j] = nc
+                    push(heap, (nc + h(j), nc, j))
+        for step, a, b in diagonal:
+            j = i + step
+            if not block[j] and not block[i + a] and not block[i + b]:   # no corner cutting
+                nc = c + SQRT2 + extra[j]
+                if nc < dist[j]:
+                    dist[j] = nc
+                    push(heap, (nc + h(j), nc, j))
 
 
 def cost_field(blocked: np.ndarray, start: tuple[int, int], extra_cost: np.ndarray | None = None,
