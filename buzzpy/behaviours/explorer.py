@@ -182,6 +182,9 @@ class Explorer:
                      others: list[tuple[float, float]] = ()) -> tuple[float, float]:
         """(forward, turn) toward the best frontier; (0, 0) and ``exhausted`` when none is left."""
         p = self.params
+        # a squeeze closed while exploring opens again in time, as it does while going places:
+        # it may be the only way out of the pocket the guide squeezed into
+        self._expire_closed(t)
         if self.goal is not None:
             d = self._remaining(x, y) if self.path else math.hypot(x - self.goal[0], y - self.goal[1])
             if d < self._progress[0] - 0.2:

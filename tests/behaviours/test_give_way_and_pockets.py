@@ -73,6 +73,20 @@ def test_a_squeeze_the_guide_is_stuck_at_is_closed_for_a_while():
     assert ex.closed == []                                                     # expired
 
 
+def test_a_squeeze_closed_while_exploring_opens_again_in_time():
+    """It may be the only way out of the pocket the guide squeezed into: a guide that kept
+    it closed turned on the spot for the rest of a 60 m mission."""
+    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
+    ex.grid.logodds[:, :] = -5
+    ex.grid.logodds[:, int(5.0 / ex.grid.cell_m):] = 0      # unknown beyond x = 5 m: frontiers
+    ex._close_ahead(1.0, 1.0, 0.0, t=10.0)
+    until = ex.closed[0][2]
+    ex.explore_step(1.0, 1.0, 0.0, until - 1.0, CLEAR)
+    assert len(ex.closed) == 1                                                 # still closed
+    ex.explore_step(1.0, 1.0, 0.0, until + 1.0, CLEAR)
+    assert ex.closed == []
+
+
 def test_robots_start_in_plain_view_of_home_before_spots_behind_a_wall():
     grid = np.zeros((60, 60), dtype=bool)
     grid[10:50, 31] = True             # a wall just east of home at (3.0, 3.0)
