@@ -146,26 +146,13 @@ class Explorer:
         hx, hy = self.home
         best, best_u = None, -math.inf
         banned = self.banned
-        padded = None       # the field with an unreachable border, for judging cells by their neighbours
-        for c in clusters:
-            # the reachable cell of the cluster nearest its centroid
-            costs = field_[c[:, 1], c[:, 0]]
-            ok = np.isfinite(costs)
-            if not ok.any():
-                # an inflated wall may cover the frontier itself: judge it from the cells beside it
-                if padded is None:
-                    padded = np.pad(field_, 1, constant_values=math.inf)
-                costs = _near_cost(padded, c)
-                ok = np.isfinite(costs)
-                if not ok.any():
-                    continue
-            cx, cy = c[:, 0].mean(), c[:, 1].mean()
-            cand = c[ok]
-            k = int(np.argmin((cand[:, 0] - cx) ** 2 + (cand[:, 1] - cy) ** 2))
-            fx, fy = g.centre(int(cand[k, 0]), int(cand[k, 1]))
+        for c, (ix, iy, cost) in zip(clusters, _goal_cells(field_, clusters)):
+            if cost is None:
+                continue            # no cell of it, nor beside it, can be reached
+            fx, fy = g.centre(ix, iy)
             if any((fx - bx) ** 2 + (fy - by) ** 2 < p.banned_radius_m ** 2 for bx, by in banned):
                 continue
-            path_m = float(costs[ok][k]) * g.cell_m
+            path_m = cost * g.cell_m
             u = (p.w_gain * len(c) / size_max - p.w_dist * path_m / self.size_m
                  - p.w_home * math.hypot(fx - hx, fy - hy) / self.size_m
                  + p.w_pref * math.cos(math.atan2(fy - hy, fx - hx) - self.preferred_rad)
@@ -175,7 +162,7 @@ class Explorer:
                 u += p.keep_goal_bonus
             if u > best_u:
                 best, best_u = (fx, fy), u
-                self._best_cell = (int(cand[k, 0]), int(cand[k, 1]))
+                self._best_cell = (ix, iy)
         return best
 
     def explore_step(self, x: float, y: float, yaw: float, t: float, near: list[float],
@@ -379,6 +366,36 @@ class Explorer:
         # must not have its turn cancelled by it, or it stays facing the wall for ever.
         push *= min(1.0, v / max(speed, 1e-9))
         return v, max(-p.turn_radps, min(p.turn_radps, w + push))
+
+
+def _goal_cells(field_: np.ndarray, clusters: list[np.ndarray]) -> list[tuple[int, int, float | None]]:
+    """Each frontier cluster's goal: of its cells that can be reached, the first nearest its
+    centroid, and the cost there; (0, 0, None) when none can. A cluster none of whose cells
+    can be reached (an inflated wall may cover a frontier) is judged from the cells beside
+    them instead. All clusters at once: a guide's map at 60 m has a hundred or more."""
+    sizes = np.array([len(c) for c in clusters])
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    cells = np.concatenate(clusters)
+    costs = field_[cells[:, 1], cells[:, 0]]
+    reached = np.isfinite(costs)
+    judged_beside = np.repeat(~np.logical_or.reduceat(reached, starts), sizes)
+    if judged_beside.any():
+        padded = np.pad(field_, 1, constant_values=math.inf)
+        costs[judged_beside] = _near_cost(padded, cells[judged_beside])
+        reached = np.isfinite(costs)
+    # centroids from whole-number sums: exact, as each cluster's own mean would be
+    cx = np.repeat(np.add.reduceat(cells[:, 0], starts) / sizes, sizes)
+    cy = np.repeat(np.add.reduceat(cells[:, 1], starts) / sizes, sizes)
+    d2 = np.where(reached, (cells[:, 0] - cx) ** 2 + (cells[:, 1] - cy) ** 2, np.inf)
+    nearest = np.minimum.reduceat(d2, starts)
+    goals = []
+    for a, n, d in zip(starts.tolist(), sizes.tolist(), nearest.tolist()):
+        if d == math.inf:
+            goals.append((0, 0, None))
+            continue
+        k = a + int(np.argmax(d2[a:a + n] == d))      # the first of the nearest
+        goals.append((int(cells[k, 0]), int(cells[k, 1]), float(costs[k])))
+    return goals
 
 
 def _near_cost(padded: np.ndarray, cells: np.ndarray) -> np.ndarray:

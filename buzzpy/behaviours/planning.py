@@ -249,8 +249,8 @@ def shortcut(path: list[tuple[int, int]], blocked: np.ndarray, keep_clear: bool 
 def clear_line(a: tuple[int, int], b: tuple[int, int], blocked: np.ndarray, allowed=None) -> bool:
     """Whether the straight line between two cells crosses no blocked cell (but those in ``allowed``)."""
     n = int(max(abs(b[0] - a[0]), abs(b[1] - a[1]))) * 2 + 1
-    xs = np.linspace(a[0], b[0], n).round().astype(int)
-    ys = np.linspace(a[1], b[1], n).round().astype(int)
+    xs = _evenly(a[0], b[0], n).round().astype(int)
+    ys = _evenly(a[1], b[1], n).round().astype(int)
     hit = blocked[ys, xs]
     if not hit.any():
         return True
@@ -258,6 +258,17 @@ def clear_line(a: tuple[int, int], b: tuple[int, int], blocked: np.ndarray, allo
         return False
     on_path = set(allowed)
     return all((int(x), int(y)) in on_path for x, y in zip(xs[hit], ys[hit]))
+
+
+def _evenly(start: float, stop: float, n: int) -> np.ndarray:
+    """``np.linspace(start, stop, n)``, value for value (its steps are ``arange(n) * step +
+    start`` with the last one ``stop``), without the checks that make it cost four times as
+    much: ``shortcut`` draws hundreds of lines for a path."""
+    if n == 1:
+        return np.array([float(start)])
+    values = np.arange(n, dtype=float) * ((stop - start) / (n - 1)) + start
+    values[-1] = stop
+    return values
 
 
 def nearest_open(blocked: np.ndarray, cell: tuple[int, int], radius: int) -> tuple[int, int] | None:

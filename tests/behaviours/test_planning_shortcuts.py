@@ -13,7 +13,7 @@ from hypothesis import given, settings, strategies as st
 
 from buzzpy.behaviours.explorer import Explorer
 from buzzpy.behaviours.grid import OccupancyGrid, _clusters
-from buzzpy.behaviours.planning import astar_field, cost_field
+from buzzpy.behaviours.planning import _evenly, astar_field, cost_field
 
 grids = st.integers(0, 2**32 - 1).map(lambda seed: np.random.default_rng(seed))
 
@@ -125,3 +125,10 @@ def test_frontiers_follow_the_map_when_cells_are_written_directly():
     g.logodds[:, 5:7] = -5
     again = g.frontiers(min_size=1)
     assert len(again) == 1 and set(again[0][:, 0].tolist()) == {6}
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 700), st.integers(0, 700), st.integers(1, 1401))
+def test_lines_are_sampled_as_linspace_samples_them(start, stop, n):
+    """Which cells a straight line crosses decides shortcuts; the samples must be linspace's."""
+    assert np.array_equal(_evenly(start, stop, n), np.linspace(start, stop, n))
