@@ -11,7 +11,7 @@ import math
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from buzzpy.behaviours.explorer import Explorer
+from buzzpy.behaviours.explorer import Explorer, _goal_cells
 from buzzpy.behaviours.grid import OccupancyGrid, _clusters
 from buzzpy.behaviours.planning import _evenly, astar_field, cost_field
 
@@ -132,3 +132,32 @@ def test_frontiers_follow_the_map_when_cells_are_written_directly():
 def test_lines_are_sampled_as_linspace_samples_them(start, stop, n):
     """Which cells a straight line crosses decides shortcuts; the samples must be linspace's."""
     assert np.array_equal(_evenly(start, stop, n), np.linspace(start, stop, n))
+
+
+def _goal_cell_one_by_one(field_: np.ndarray, c: np.ndarray):
+    """One cluster's goal as the planner first judged it: the reachable cells' first nearest
+    the centroid, or, with none reachable, the same among cells with a reachable neighbour."""
+    costs = field_[c[:, 1], c[:, 0]]
+    if not np.isfinite(costs).any():
+        rows, cols = field_.shape
+        costs = np.array([min(field_[y + dy, x + dx] for dy in (-1, 0, 1) for dx in (-1, 0, 1)
+                              if 0 <= x + dx < cols and 0 <= y + dy < rows) for x, y in c.tolist()])
+    ok = np.isfinite(costs)
+    if not ok.any():
+        return None
+    cand = c[ok]
+    k = int(np.argmin((cand[:, 0] - c[:, 0].mean()) ** 2 + (cand[:, 1] - c[:, 1].mean()) ** 2))
+    return int(cand[k, 0]), int(cand[k, 1]), float(costs[ok][k])
+
+
+@settings(max_examples=60, deadline=None)
+@given(grids)
+def test_frontier_goals_for_all_clusters_at_once_are_each_clusters_own(rng):
+    shape = (int(rng.integers(3, 25)), int(rng.integers(3, 25)))
+    field_ = np.where(rng.random(shape) < 0.6, np.inf, np.round(rng.random(shape) * 20, 1))
+    clusters = _clusters(rng.random(shape) < 0.4)
+    if not clusters:
+        return
+    for c, (ix, iy, cost) in zip(clusters, _goal_cells(field_, clusters)):
+        expected = _goal_cell_one_by_one(field_, c)
+        assert (None if cost is None else (ix, iy, cost)) == expected
