@@ -6,8 +6,10 @@ Runs ``buzzpy run --scenario W.toml --quiet --no-render`` for each world of
 ``../shared/research/argos-worlds`` (or ``$BUZZPY_SHARED/research/argos-worlds``) in a fresh
 process, start-up included as ARGoS's figures include it, and prints simulated seconds per
 wall second, the ratio to ARGoS's figure and to the goal of twice ARGoS. ``--pythonpath``
-runs another build of buzzpy (an installed copy of an older commit, say) for a side-by-side
-comparison; ``--repeat`` keeps the best of N (these cores vary by tens of per cent).
+runs another build of buzzpy for a side-by-side comparison: an installed copy of an older
+commit, or its source tree (``git archive``) with ``buzzpy/sim`` and ``buzzpy/hal`` linked to
+its ``sim/`` and ``hal/`` (checked: without them this project's simulator would run in their
+place); ``--repeat`` keeps the best of N (these cores vary by tens of per cent).
 """
 from __future__ import annotations
 
@@ -46,12 +48,26 @@ def run_world(folder: Path, world: str, pythonpath: str | None) -> float:
     return wall
 
 
+def check_other_build(root: Path) -> None:
+    """A source tree keeps the simulator in ``sim/`` and the hardware layer in ``hal/``, and
+    only the installation maps them to ``buzzpy.sim`` and ``buzzpy.hal``. Run from another
+    tree, ``import buzzpy.sim`` would find this project's simulator, and the comparison would
+    set the other build's VM against this simulator."""
+    for part in ("sim", "hal"):
+        if (root / part).is_dir() and not (root / "buzzpy" / part).exists():
+            raise SystemExit(f"{root} is a source tree without buzzpy/{part}: link it first "
+                             f"(ln -s ../{part} {root / 'buzzpy' / part}), or this project's "
+                             f"buzzpy.{part} would run in its place")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--worlds", default="a12,b128,a12p,b128p")
     parser.add_argument("--pythonpath", help="run the buzzpy found here instead of this one")
     args = parser.parse_args()
+    if args.pythonpath:
+        check_other_build(Path(args.pythonpath))
     folder = worlds_folder()
     if not folder.is_dir():
         print(f"no ARGoS worlds at {folder} (set BUZZPY_SHARED)", file=sys.stderr)
