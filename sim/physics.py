@@ -47,6 +47,7 @@ class Physics:
         self.space.gravity = (0.0, 0.0)
         self.space.damping = 1.0
         self.substeps = substeps
+        self._direct_step = _chipmunk_step(self.space)   # (step, space) or None: see advance
         self.radius = radius_m
         self.bodies: list[pymunk.Body] = []
         self.controls: list[pymunk.Body] = []
@@ -155,25 +156,24 @@ class Physics:
         (about a third of the physics for a dozen robots)."""
         h = dt / self.substeps
         self.space.step(h)
-        step, space = _CHIPMUNK_STEP, getattr(self.space, "_space", None)
-        if step is None or space is None:      # a pymunk without these internals
+        if self._direct_step is None:          # a pymunk without these internals
             for _ in range(self.substeps - 1):
                 self.space.step(h)
             return
+        step, space = self._direct_step
         for _ in range(self.substeps - 1):
             step(space, h)
 
 
-def _chipmunk_step():
-    """chipmunk's own space step, as pymunk's ``Space.step`` calls it, or None."""
+def _chipmunk_step(space: pymunk.Space):
+    """(chipmunk's own space step, the space's chipmunk handle), as pymunk's ``Space.step``
+    calls it, or None if this pymunk does not have them."""
     try:
         from pymunk._chipmunk_cffi import lib
     except ImportError:
         return None
-    return getattr(lib, "cpSpaceStep", None)
-
-
-_CHIPMUNK_STEP = _chipmunk_step()
+    step, handle = getattr(lib, "cpSpaceStep", None), getattr(space, "_space", None)
+    return None if step is None or handle is None else (step, handle)
 
 
 def _border_mask(grid: np.ndarray) -> np.ndarray:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any, Callable
 
 import numpy as np
 
@@ -54,6 +55,22 @@ class Params:
 
 
 @dataclass
+class NothingFound:
+    """A search that found nothing, remembered with the situation it searched in: asked again
+    in the same situation, it answers None without searching (a robot with nowhere to go
+    asks every step)."""
+
+    situation: tuple | None = None
+
+    def search(self, situation: tuple, find: Callable[[], Any]) -> Any:
+        if situation == self.situation:
+            return None
+        found = find()
+        self.situation = None if found else situation
+        return found
+
+
+@dataclass
 class Explorer:
     size_m: float
     home: tuple[float, float]
@@ -74,8 +91,8 @@ class Explorer:
         self._progress = (math.inf, 0.0)   # best distance to the goal so far, and when
         self._backoff, self._backoff_turn = 0, 0.0   # control steps left reversing off a wall, and the turn
         self.closed: list[tuple[int, int, float]] = []   # (cell x, cell y, until): squeezes found impassable
-        self._unreachable: tuple | None = None   # what the map was like when no frontier could be reached
-        self._no_way: tuple | None = None        # ... and when no path led to the destination
+        self._no_frontier = NothingFound()      # when no frontier could be reached ...
+        self._no_way = NothingFound()           # ... and when no path led to the destination
 
     # ---------------------------------------------------------------- map
     def observe(self, x: float, y: float, yaw: float, scan: np.ndarray, max_m: float) -> None:
@@ -124,12 +141,9 @@ class Explorer:
         answer is None again as long as nothing it depends on changed: the map's classes, the
         robot's cell, the closed squeezes and the banned goals (the other guides' goals only
         weigh the frontiers that can be reached)."""
-        situation = self._planning_state(x, y) + (tuple(self.banned),)
-        if situation == self._unreachable:
-            return None
-        best = self._choose_frontier_on(x, y, others, True) or self._choose_frontier_on(x, y, others, False)
-        self._unreachable = situation if best is None else None
-        return best
+        return self._no_frontier.search(
+            self._planning_state(x, y) + (tuple(self.banned),),
+            lambda: self._choose_frontier_on(x, y, others, True) or self._choose_frontier_on(x, y, others, False))
 
     def _choose_frontier_on(self, x: float, y: float, others: list[tuple[float, float]],
                             grown: bool) -> tuple[float, float] | None:
@@ -146,9 +160,10 @@ class Explorer:
         hx, hy = self.home
         best, best_u = None, -math.inf
         banned = self.banned
-        for c, (ix, iy, cost) in zip(clusters, _goal_cells(field_, clusters)):
-            if cost is None:
+        for c, goal in zip(clusters, _goal_cells(field_, clusters)):
+            if goal is None:
                 continue            # no cell of it, nor beside it, can be reached
+            ix, iy, cost = goal
             fx, fy = g.centre(ix, iy)
             if any((fx - bx) ** 2 + (fy - by) ** 2 < p.banned_radius_m ** 2 for bx, by in banned):
                 continue
@@ -305,13 +320,10 @@ class Explorer:
         A robot with no way to its destination asks again every step; as in
         ``choose_frontier``, the answer stays "none" until its map's classes, its cell, the
         closed squeezes or the destination change."""
-        situation = self._planning_state(x, y) + (goal,)
-        if situation == self._no_way:
-            return []
-        path = (self._plan_on(x, y, goal, known_only=True) or self._plan_on(x, y, goal, known_only=False)
-                or self._plan_on(x, y, goal, known_only=False, grown=False))
-        self._no_way = None if path else situation
-        return path
+        return self._no_way.search(
+            self._planning_state(x, y) + (goal,),
+            lambda: (self._plan_on(x, y, goal, known_only=True) or self._plan_on(x, y, goal, known_only=False)
+                     or self._plan_on(x, y, goal, known_only=False, grown=False))) or []
 
     def _plan_on(self, x: float, y: float, goal: tuple[float, float], known_only: bool,
                  grown: bool = True) -> list[tuple[float, float]]:
@@ -368,9 +380,9 @@ class Explorer:
         return v, max(-p.turn_radps, min(p.turn_radps, w + push))
 
 
-def _goal_cells(field_: np.ndarray, clusters: list[np.ndarray]) -> list[tuple[int, int, float | None]]:
+def _goal_cells(field_: np.ndarray, clusters: list[np.ndarray]) -> list[tuple[int, int, float] | None]:
     """Each frontier cluster's goal: of its cells that can be reached, the first nearest its
-    centroid, and the cost there; (0, 0, None) when none can. A cluster none of whose cells
+    centroid, and the cost there; None when none can. A cluster none of whose cells
     can be reached (an inflated wall may cover a frontier) is judged from the cells beside
     them instead. All clusters at once: a guide's map at 60 m has a hundred or more."""
     sizes = np.array([len(c) for c in clusters])
@@ -391,7 +403,7 @@ def _goal_cells(field_: np.ndarray, clusters: list[np.ndarray]) -> list[tuple[in
     goals = []
     for a, n, d in zip(starts.tolist(), sizes.tolist(), nearest.tolist()):
         if d == math.inf:
-            goals.append((0, 0, None))
+            goals.append(None)
             continue
         k = a + int(np.argmax(d2[a:a + n] == d))      # the first of the nearest
         goals.append((int(cells[k, 0]), int(cells[k, 1]), float(costs[k])))

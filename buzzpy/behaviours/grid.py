@@ -145,7 +145,7 @@ def _clusters(mask: np.ndarray) -> list[np.ndarray]:
     padded[1:-1, 1:-1] = mask
     cells = np.flatnonzero(padded).tolist()
     todo = set(cells)                   # in the mask and not reached yet
-    around = (-w - 1, -w, -w + 1, -1, 0, 1, w - 1, w, w + 1)
+    around = (-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1)
     order, bounds = [], [0]             # every component's cells, one after the other
     for first in cells:
         if first not in todo:

@@ -158,6 +158,5 @@ def test_frontier_goals_for_all_clusters_at_once_are_each_clusters_own(rng):
     clusters = _clusters(rng.random(shape) < 0.4)
     if not clusters:
         return
-    for c, (ix, iy, cost) in zip(clusters, _goal_cells(field_, clusters)):
-        expected = _goal_cell_one_by_one(field_, c)
-        assert (None if cost is None else (ix, iy, cost)) == expected
+    for c, goal in zip(clusters, _goal_cells(field_, clusters)):
+        assert goal == _goal_cell_one_by_one(field_, c)
