@@ -46,6 +46,9 @@ class Params:
     banned_radius_m: float = 1.5     # and avoid frontiers this close to it
     stall_arrive_m: float = 3.0      # a go_to stalled this close to its destination counts as arrived
     keep_goal_bonus: float = 0.25    # utility bonus of the frontier being pursued (no flip-flopping)
+    same_goal_m: float = 1.0         # a frontier this close to the one pursued is the same goal: it keeps
+                                     # the bonus, and the stall timer runs on (cells of one frontier
+                                     # take turns as its best cell while the robot is stuck before it)
     clearance_m: float = 0.45        # paths keep this far from walls when they can ...
     clearance_cost: float = 2.0      # ... at this extra price per cell nearer than that
     wedged_m: float = 0.05           # an obstacle this close ahead: back off ...
@@ -173,7 +176,7 @@ class Explorer:
                  + p.w_pref * math.cos(math.atan2(fy - hy, fx - hx) - self.preferred_rad)
                  - p.w_others * sum(math.exp(-((fx - ox) ** 2 + (fy - oy) ** 2) / p.others_radius_m ** 2)
                                     for ox, oy in others))
-            if self.goal is not None and math.hypot(fx - self.goal[0], fy - self.goal[1]) < 1.0:
+            if self._same_goal((fx, fy)):
                 u += p.keep_goal_bonus
             if u > best_u:
                 best, best_u = (fx, fy), u
@@ -207,7 +210,7 @@ class Explorer:
                 self.goal = None
                 return (0.0, 0.0) if self.exhausted else (0.0, self.params.turn_radps / 2)
             self.exhausted = False
-            if goal != self.goal:
+            if not self._same_goal(goal):
                 self._progress = (math.inf, t)
             self.goal = goal
             self.path = self._path_from_field(goal)
@@ -215,6 +218,9 @@ class Explorer:
                 self.goal = None
                 return 0.0, p.turn_radps / 2
         return self._follow(x, y, yaw, near, p.speed_mps)
+
+    def _same_goal(self, goal: tuple[float, float]) -> bool:
+        return self.goal is not None and math.hypot(goal[0] - self.goal[0], goal[1] - self.goal[1]) < self.params.same_goal_m
 
     # ---------------------------------------------------------------- going places
     def go_to_step(self, x: float, y: float, yaw: float, t: float, dest: tuple[float, float], near: list[float],

@@ -87,6 +87,22 @@ def test_a_squeeze_closed_while_exploring_opens_again_in_time():
     assert ex.closed == []
 
 
+def test_a_stuck_guide_gives_up_a_frontier_whose_best_cell_keeps_changing():
+    """Cells of one frontier take turns as its best cell while the guide is stuck before
+    it; each turn used to restart the stall timer, and a forest guide stood 1,700 s before
+    a frontier half a metre away."""
+    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
+    ex.grid.logodds[:, :] = -5
+    cells = iter([(1.5, 1.2), (1.5, 1.0)] * 100)
+    ex.choose_frontier = lambda x, y, others: next(cells)
+    ex._path_from_field = lambda goal: [goal]
+    t = 0.0
+    while t < ex.params.stall_s + 2 * ex.params.replan_s and not ex.banned:
+        ex.explore_step(1.0, 1.0, 0.0, t, CLEAR)                              # the guide does not move
+        t += 0.1
+    assert ex.banned, "the stall timer never ran out"
+
+
 def test_robots_start_in_plain_view_of_home_before_spots_behind_a_wall():
     grid = np.zeros((60, 60), dtype=bool)
     grid[10:50, 31] = True             # a wall just east of home at (3.0, 3.0)
