@@ -122,7 +122,7 @@ class MissionAgent:
 
     def natives(self) -> dict:
         natives = {"hold": self._hold, "seek_target": self._seek_target, "seek_neighbor": self._seek_neighbor,
-                   "follow": self._follow}
+                   "follow": self._follow, "retrace": self._retrace}
         if self.config.role == "guide":
             natives.update({"explore": self._explore, "go_to": self._go_to, "go_home": self._go_home,
                             "explored": self._explored, "target_estimate": self._target_estimate,
@@ -249,6 +249,18 @@ class MissionAgent:
             self._drive(*self.trail.step(distance, self._ranges(), stop, azimuth, speed))
         return f32(distance * 100.0)
 
+    def _retrace(self, vm, args):
+        """Out of the parent's hearing: drive along its trail, at up to ``speed_mps`` if given
+        and not nil, to where it was last heard; the distance left in cm, nil (stopped) at
+        the trail's end or with no trail."""
+        along = self.trail.retrace(self._ranges(), _optional_speed(args, 1))
+        if along is None:
+            self._drive(0.0, 0.0)
+            return None
+        command, left = along
+        self._drive(*command)
+        return f32(left * 100.0)
+
     # ------------------------------------------------------------ workers
     def _yield_distance(self, vm) -> float | None:
         poses = neighbour_poses(vm)
@@ -334,7 +346,8 @@ class MissionAgent:
         return None
 
 
-def _optional_speed(args: list) -> float | None:
-    """A native's optional third argument, a speed in m/s: None when absent or nil (the
-    behaviour's own top speed), so that a script can pass a parameter that may be unset."""
-    return float(expect_number(args[3])) if len(args) > 3 and args[3] is not None else None
+def _optional_speed(args: list, index: int = 3) -> float | None:
+    """A native's optional argument ``index`` (the third by default), a speed in m/s: None
+    when absent or nil (the behaviour's own top speed), so that a script can pass a parameter
+    that may be unset."""
+    return float(expect_number(args[index])) if len(args) > index and args[index] is not None else None

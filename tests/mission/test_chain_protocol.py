@@ -37,6 +37,7 @@ class Stand_ins:
             "forget_target": lambda: None,
             "go_to": self.go_to,
             "follow": lambda rid, stop, speed=None: 400.0 if robot.rid in self.far else 60.0,   # 4 m: beyond WAIT_CM
+            "retrace": lambda speed=None: None,     # out of hearing, the trail is at its end at once
             "sgba_explore": lambda: "forward",
             "sgba_home": lambda: 1,
         }
@@ -238,3 +239,51 @@ def test_a_chain_that_loses_its_leader_turns_round_behind_the_other_guide():
         seen.add(rid)
         rid = g[rid]["parent"]
     assert seen == set(workers)
+
+
+def test_the_part_of_a_chain_left_out_of_hearing_turns_round_behind_its_guide():
+    """A member held up until the chain ahead is out of range (one worker going round a
+    building) hears neither its parent nor the robot ahead of it: its part of the chain turns
+    round behind the guide at the end, which leads it on; the chain ahead keeps its leader."""
+    stand_ins = Stand_ins()
+    deaf: set[int] = set()          # robots that hear nobody ahead of them ...
+    retracing: set[int] = set()     # ... and still have some of their parent's trail ahead
+
+    def setup(robot):
+        stand_ins.for_robot(robot)
+        vm = robot.vm
+        vm.set_global("n_guides", 2)
+        if robot.rid == 1:                                  # a second guide, which finds nothing
+            vm.set_global("robot_type", "guide")
+            vm.set_global("radiation", {"detected": 0, "intensity": 0.0})
+        vm.register("follow", lambda rid, stop, speed=None: None if robot.rid in deaf else 60.0)
+        vm.register("retrace", lambda speed=None: 120.0 if robot.rid in retracing else None)
+        vm.register("go_to", lambda x, y, speed=None: 0)   # the chain never arrives: it keeps moving
+
+    harness = graph_harness(compile_file(str(MISSION)), 2 + N_WORKERS, "full", seed=3, setup=setup)
+    g = {rid: r.vm.globals for rid, r in harness.robots.items()}
+    for _ in range(1500):
+        harness.step()
+        if g[0].get("state") == "lead" and g[1].get("state") == "committed":
+            break
+    assert g[0]["state"] == "lead" and g[1]["state"] == "committed"
+    workers = [w for w in g if w >= 2]
+    by_slot = {g[w]["slot"]: w for w in workers}
+    left_out, ahead = by_slot[5], [by_slot[s] for s in range(1, 5)]
+    parents_ahead = {w: g[w]["parent"] for w in ahead}
+    retracing.add(left_out)
+    deaf.add(left_out)
+    links = harness.medium.topology.links
+    for front in [0] + ahead:                                # out of range both ways
+        links[front].discard(left_out)
+        links[left_out].discard(front)
+    harness.run(20)
+    assert g[left_out]["reversed_at"] < 0                    # it goes the way its parent went ...
+    retracing.clear()                                        # ... to the trail's end
+    harness.run(int(g[2]["PARENT_TIMEOUT"]) + int(g[2]["LEADER_TIMEOUT"]) + 100)
+    assert harness.errors == []
+    assert g[1]["state"] == "lead" and g[0]["state"] == "lead"          # two chains, each led
+    assert g[by_slot[N_WORKERS]]["parent"] == 1                          # the part behind follows guide 1
+    assert g[left_out]["parent"] == by_slot[6]
+    assert {w: g[w]["parent"] for w in ahead} == parents_ahead           # the chain ahead goes on
+    assert all(g[w]["reversed_at"] < 0 for w in ahead)
