@@ -94,6 +94,7 @@ class MissionHost:
         self.channel: GuideChannel | None = None
         self.first_detection = Detection()
         self.done_at: dict[int, float] = {}
+        self.most_in_zone: list[int] = []       # per target, the most workers in its zone at once
 
     # ------------------------------------------------------------ set-up
     def attach(self, world) -> None:
@@ -144,6 +145,7 @@ class MissionHost:
         if world.steps % 10:
             return None
         counts = self.workers_in_zone(world)
+        self.most_in_zone = [max(c, m) for c, m in zip(counts, self.most_in_zone or [0] * len(counts))]
         for k, c in enumerate(counts):
             if c >= self.params.workers_needed and k not in self.done_at:
                 self.done_at[k] = world.time_s
@@ -159,8 +161,10 @@ class MissionHost:
         alive = [r for r in world.robots if r.robot.alive]
         if len(alive) < len(world.robots):
             return "robot errors"
-        best = max(counts) if counts else 0
-        return f"timeout: {best} of {self.params.workers_needed} workers at the target"
+        # a chain can reach the zone and drift out of it over hours: say so, it is not the same failure
+        now, most = max(counts, default=0), max(self.most_in_zone, default=0)
+        reason = f"timeout: {now} of {self.params.workers_needed} workers at the target"
+        return reason + (f" ({most} at most, earlier)" if most > now else "")
 
     def metrics(self, world) -> dict:
         counts = self.workers_in_zone(world)
@@ -168,6 +172,7 @@ class MissionHost:
         guides = {rid: a for rid, a in self.agents.items() if a.explorer is not None}
         return {"first_detection_s": None if first is None else round(first, 1), "first_detection_by": self.first_detection.by,
                 "target_done_s": {k: round(v, 1) for k, v in sorted(self.done_at.items())},
-                "workers_at_targets": counts, "map_cells_exchanged": self.channel.cells_sent if self.channel else 0,
+                "workers_at_targets": counts, "most_workers_at_targets": list(self.most_in_zone),
+                "map_cells_exchanged": self.channel.cells_sent if self.channel else 0,
                 "guide_map_known": {rid: round(float(a.explorer.grid.known().mean()), 3) for rid, a in guides.items()}}
 

@@ -36,3 +36,26 @@ def test_other_strategies_end_in_success_or_a_recorded_cause(strategy, guides, w
     if outcome["status"] == "failure":
         assert outcome["reason"] == "no target found" or outcome["reason"].startswith(("timeout", "robot errors"))
     assert all(r["error"] is None for r in record["robots"])
+
+
+def test_a_timeout_says_how_many_workers_reached_the_zone_before_they_drifted_out():
+    """A chain can reach the target and drift out of its zone over hours; the failure then
+    says so, instead of reading like a chain that never got there."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from buzzpy.sim.mission import Detection, MissionHost
+
+    host = MissionHost()
+    host.first_detection = Detection(10.0, 0)
+    robots = [SimpleNamespace(kind=SimpleNamespace(name="worker"), robot=SimpleNamespace(alive=True)) for _ in range(10)]
+    world = SimpleNamespace(steps=10, time_s=1.0, robots=robots, arena=SimpleNamespace(targets=[(0.0, 0.0)]),
+                            scenario=SimpleNamespace(time_limit_s=3.0, step_hz=10.0), poses=np.zeros((10, 3)))
+    world.poses[6:, 0] = 50.0                               # six in the zone, four far away
+    assert host.check(world) is None
+    world.steps, world.poses[:, 0] = 20, 50.0               # at the limit: all have drifted out
+    outcome = host.check(world)
+    assert outcome.status == "failure"
+    assert outcome.reason == "timeout: 0 of 10 workers at the target (6 at most, earlier)"
+    assert host.metrics(world)["most_workers_at_targets"] == [6]
