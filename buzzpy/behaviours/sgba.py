@@ -143,6 +143,8 @@ class SGBA:
     def _wall_following(self, r: Ranges, heading: float, dt: float, beacon: float | None) -> tuple[float, float]:
         p = self.params
         self.wall_time += dt
+        side = r.right if self.direction == 1 else r.left
+        front = min(r.front, (r.front_right if self.direction == 1 else r.front_left) + 0.05)
         # loop detection: back on the far side of the hit point from where we wanted to go
         if self.hit_point is not None:
             dx, dy = self.x - self.hit_point[0], self.y - self.hit_point[1]
@@ -158,7 +160,14 @@ class SGBA:
             return 0.0, 0.0
         if not self.outbound and beacon is not None:
             self._sample_gradient(heading, beacon)
-        return hug_wall(r, self.direction, p)
+        away = self.direction  # turning away from the wall: left (+) for a right-hand wall
+        if front < p.ref_m + 0.15:
+            return 0.0, away * p.turn_radps                       # corner ahead: turn on the spot
+        if side > p.ref_m + 0.4:
+            return 0.6 * p.speed_mps, -away * 0.6 * p.speed_mps / (p.ref_m + 0.1)  # lost the wall: arc round
+        err = side - p.ref_m
+        w = -away * max(-p.turn_radps, min(p.turn_radps, 3.0 * err))
+        return p.speed_mps, w
 
     def _sample_gradient(self, heading: float, beacon: float) -> None:
         p = self.params
@@ -196,22 +205,6 @@ class SGBA:
 
     def at_home(self, beacon: float) -> bool:
         return beacon < self.params.home_rssi
-
-
-def hug_wall(r: Ranges, direction: int, p: Params, speed_mps: float | None = None) -> tuple[float, float]:
-    """(forward, turn) keeping a wall ``p.ref_m`` away on the right (``direction`` +1) or the
-    left (-1): turn away on the spot at a corner ahead, arc back toward a wall that fell away."""
-    speed = p.speed_mps if speed_mps is None else speed_mps
-    side = r.right if direction == 1 else r.left
-    front = min(r.front, (r.front_right if direction == 1 else r.front_left) + 0.05)
-    away = direction  # turning away from the wall: left (+) for a right-hand wall
-    if front < p.ref_m + 0.15:
-        return 0.0, away * p.turn_radps                       # corner ahead: turn on the spot
-    if side > p.ref_m + 0.4:
-        return 0.6 * speed, -away * 0.6 * speed / (p.ref_m + 0.1)  # lost the wall: arc round
-    err = side - p.ref_m
-    w = -away * max(-p.turn_radps, min(p.turn_radps, 3.0 * err))
-    return speed, w
 
 
 def fuse(ir: list[float], us: list[float]) -> Ranges:

@@ -6,12 +6,9 @@ straight line runs into the wall end. So the follower drops breadcrumbs: each
 step it turns the parent's range and bearing into a point of its own odometry
 frame (wheel odometry: where the follower has moved since it started, in its own
 frame; no map and no positioning), and drives from crumb to crumb. The crumbs
-are the parent's own path, which went round the corner.
-
-A follower that starts on the far side of a building from its parent sees its
-first crumb through the wall. Pinned against the wall again and again, it goes
-round: it keeps the wall on one side (as SGBA's workers do on their way home)
-until the crumb is nearer than when it started and lies on the open side.
+are the parent's own path, which went round the corner. Out of the parent's
+hearing, the follower can still drive along the crumbs it has, to where the
+parent was last heard.
 """
 from __future__ import annotations
 
@@ -19,9 +16,8 @@ import math
 from collections import deque
 from dataclasses import dataclass, field
 
-from buzzpy.behaviours import sgba
 from buzzpy.behaviours.seeking import toward
-from buzzpy.behaviours.sgba import Ranges, hug_wall, wrap
+from buzzpy.behaviours.sgba import Ranges, wrap
 
 
 @dataclass(frozen=True)
@@ -32,14 +28,6 @@ class TrailParams:
     speed_mps: float = 0.4
     stuck_steps: int = 30          # no closer to the crumb in this many steps: stuck ...
     backoff_steps: int = 10        # ... so reverse, turning, for this many
-    detour_after: int = 2          # stuck this often on one crumb: something is in the way, so go round
-                                   # it, keeping it on one side (a backed-off robot that is stuck again
-                                   # faces the same wall) ...
-    detour_gain_m: float = 0.3     # ... until the crumb is this much nearer than at the start and on
-                                   # the open side, or a crumb is passed ...
-    detour_steps: int = 300        # ... or for at most this many steps a side (30 s at 10 Hz: round a
-                                   # city block), then the other side, then back to plain following
-    wall: sgba.Params = field(default_factory=lambda: sgba.Params(speed_mps=0.3))   # how the wall is kept
 
 
 @dataclass
@@ -73,18 +61,11 @@ class TrailFollower:
     _since: int = 0                # steps since it last got nearer
     _backoff: int = 0              # steps left reversing
     _turn: float = 0.8             # the backing turn; alternates, so two stuck robots part
-    _stucks: int = 0               # times stuck since the last crumb was passed
-    _detour: int = 0               # going round an obstacle: +1 with it on the right, -1 on the left
-    _detour_side: int = 1          # the side the next detour starts with (kept: the way round continues)
-    _detour_from: float = math.inf  # the crumb's distance when the detour started
-    _detour_left: int = 0          # steps left on this side
-    _detour_turns: int = 0         # sides tried in this detour
 
     def observe(self, parent: int, distance_m: float, bearing: float) -> None:
         """Where the parent is now (range and bearing): a crumb if it has moved on."""
         if parent != self.parent:                 # a new parent: its old trail means nothing
             self.parent, self.crumbs = parent, deque(maxlen=self.params.max_crumbs)
-            self._stucks, self._detour = 0, 0
         o = self.odometry
         heading = o.yaw + bearing
         point = (o.x + distance_m * math.cos(heading), o.y + distance_m * math.sin(heading))
@@ -108,7 +89,6 @@ class TrailFollower:
             if d0 < p.reached_m or math.dist((o.x, o.y), self.crumbs[1]) < d0 - 0.05:
                 self.crumbs.popleft()
                 self._best, self._since = math.inf, 0
-                self._stucks, self._detour = 0, 0     # on the trail again
             else:
                 break
         cx, cy = self.crumbs[-1] if len(self.crumbs) == 1 else self.crumbs[0]
@@ -116,20 +96,12 @@ class TrailFollower:
         if self._backoff > 0:
             self._backoff -= 1
             return -0.1, self._turn
-        if self._detour:
-            going_round = self._go_round(crumb_distance, crumb_bearing, r)
-            if going_round is not None:
-                return going_round
         if crumb_distance < self._best - 0.05:
             self._best, self._since = crumb_distance, 0
         else:
             self._since += 1
             if self._since > p.stuck_steps:       # pinned by a wall end or another robot
                 self._best, self._since = math.inf, 0
-                self._stucks += 1
-                if self._stucks >= p.detour_after:
-                    self._start_detour(crumb_distance, crumb_bearing)
-                    return self._go_round(crumb_distance, crumb_bearing, r) or (0.0, 0.0)
                 self._backoff = p.backoff_steps
                 self._turn = -self._turn
                 return -0.1, self._turn
@@ -139,40 +111,15 @@ class TrailFollower:
         return toward(max(crumb_distance, stop_m + 0.5), crumb_bearing, r, stop_m, speed_mps=top * max(scale, 0.2))
 
     def retrace(self, r: Ranges, speed_mps: float | None = None) -> tuple[tuple[float, float], float] | None:
-        """((forward, turn), distance left) along the trail to where the parent was last seen,
-        or None at the trail's end: a follower left out of its parent's hearing (held up going
-        round a building while the chain moved on) goes the way the parent went, where the
-        chain can be heard again."""
+        """((forward, turn), distance left) along the trail to where the parent was last heard,
+        or None at the trail's end: a follower held up while the chain moved on out of its
+        hearing goes the way the parent went, where the chain may be heard again."""
         if not self.crumbs:
             return None
         left, _ = self.odometry.to_local(*self.crumbs[-1])
         if left < self.params.reached_m:
             return None
         return self.step(left, r, 0.0, math.pi, speed_mps), left
-
-    def _start_detour(self, crumb_distance: float, crumb_bearing: float) -> None:
-        if self._stucks == self.params.detour_after:     # the first detour for this crumb: turn toward it
-            self._detour_side = 1 if crumb_bearing >= 0 else -1
-        self._detour, self._detour_from = self._detour_side, crumb_distance
-        self._detour_left, self._detour_turns = self.params.detour_steps, 1
-
-    def _go_round(self, crumb_distance: float, crumb_bearing: float, r: Ranges) -> tuple[float, float] | None:
-        """(forward, turn) along what is in the way; None once the detour is over (the crumb
-        nearer and on the open side with room ahead, or both sides tried)."""
-        p, side = self.params, self._detour
-        open_side = 0 < crumb_bearing < p.wall.leave_window_rad if side == 1 else -p.wall.leave_window_rad < crumb_bearing < 0
-        if (crumb_distance < self._detour_from - p.detour_gain_m and open_side
-                and r.front > p.wall.leave_clear_m):
-            self._detour = 0                     # stuck on this crumb again: the next detour starts at once
-            return None
-        self._detour_left -= 1
-        if self._detour_left <= 0:
-            if self._detour_turns >= 2:
-                self._detour, self._stucks = 0, 0
-                return None
-            self._detour = self._detour_side = -side
-            self._detour_left, self._detour_turns = p.detour_steps, self._detour_turns + 1
-        return hug_wall(r, self._detour, p.wall)
 
     @staticmethod
     def _in_clear_view(distance_m: float, bearing: float, r: Ranges) -> bool:

@@ -81,60 +81,6 @@ def test_a_follower_given_a_top_speed_keeps_to_it():
     assert math.isclose(faster, 0.75, rel_tol=0.05) and faster > default
 
 
-# a building between a follower and its parent: the box [1, 2] x [-1.5, 1.5]
-BOX = (1.0, 2.0, -1.5, 1.5)
-BODY_M = 0.07
-
-
-def box_range(x: float, y: float, heading: float) -> float:
-    """Distance from the robot's rim to the box along a ray (FAR + 1 when it misses)."""
-    x0, x1, y0, y1 = BOX
-    dx, dy = math.cos(heading), math.sin(heading)
-    near, far = -math.inf, math.inf
-    for p, d, lo, hi in ((x, dx, x0, x1), (y, dy, y0, y1)):
-        if abs(d) < 1e-12:
-            if not lo <= p <= hi:
-                return FAR + 1.0
-            continue
-        a, b = sorted(((lo - p) / d, (hi - p) / d))
-        near, far = max(near, a), min(far, b)
-    if near > far or far < 0 or near - BODY_M > FAR:
-        return FAR + 1.0
-    return max(near - BODY_M, 0.0)
-
-
-def ranges_at(x: float, y: float, yaw: float) -> Ranges:
-    at = lambda degrees: box_range(x, y, yaw + math.radians(degrees))
-    return Ranges(front=at(0), left=at(90), right=at(-90), back=at(180), front_left=at(45), front_right=at(-45))
-
-
-def inside_box(x: float, y: float) -> bool:
-    x0, x1, y0, y1 = BOX
-    return x0 - BODY_M < x < x1 + BODY_M and y0 - BODY_M < y < y1 + BODY_M
-
-
-def test_a_follower_behind_a_building_goes_round_it_to_its_parent():
-    """The parent is seen through the building (range and bearing only), so the first crumb
-    lies across it; the follower used to back off and drive into the wall for good."""
-    follower = TrailFollower()
-    x, y, yaw = 0.5, 0.2, 0.0
-    parent = (3.0, 0.0)
-    closest = math.inf
-    for _ in range(int(120 / DT)):
-        distance = math.hypot(parent[0] - x, parent[1] - y)
-        bearing = math.atan2(parent[1] - y, parent[0] - x) - yaw
-        follower.observe(7, distance, bearing)
-        v, w = follower.step(distance, ranges_at(x, y, yaw), 0.7, bearing)
-        nx, ny = x + v * DT * math.cos(yaw), y + v * DT * math.sin(yaw)
-        moved = (nx, ny) if not inside_box(nx, ny) else (x, y)      # the wall stops it
-        c, s = math.cos(yaw), math.sin(yaw)
-        dx, dy = moved[0] - x, moved[1] - y
-        follower.odometry.advance(c * dx + s * dy, -s * dx + c * dy, follower.odometry.yaw + w * DT)
-        x, y, yaw = moved[0], moved[1], yaw + w * DT
-        closest = min(closest, distance)
-    assert closest < 1.0, f"never got round the building (closest {closest:.2f} m)"
-
-
 def test_out_of_its_parents_hearing_a_follower_retraces_the_trail_to_its_end():
     follower = TrailFollower()
     for k in range(1, 21):
