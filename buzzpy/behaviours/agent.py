@@ -32,7 +32,7 @@ from buzzpy.vm.values import Table
 
 WORKER_DEVICES = ("proximity", "ultrasound", "radiation", "beacon", "compass", "odometry")
 # A script that names any of these is a mission script: its hosts give it an agent.
-MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow",
+MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow", "retrace",
                    "target_estimate")
 GUIDE_DEVICES = WORKER_DEVICES + ("positioning", "lidar")
 
