@@ -47,11 +47,9 @@ class Params:
     banned_radius_m: float = 1.5     # and avoid frontiers this close to it
     stall_arrive_m: float = 3.0      # a go_to stalled this close to its destination counts as arrived
     keep_goal_bonus: float = 0.25    # utility bonus of the frontier being pursued (no flip-flopping)
-    same_goal_m: float = 1.0         # a frontier this close to the one pursued keeps the bonus
-    still_m: float = 0.2             # a robot with a goal that has moved less than this ...
-    still_s: float = 15.0            # ... for this long is stuck, whatever its goal did meanwhile (cells
-                                     # of one frontier took turns as its best cell, each a new goal that
-                                     # restarted the stall timer, while a guide stood for 1,700 s)
+    same_goal_m: float = 1.0         # a frontier this close to the one pursued is the same goal: it keeps
+                                     # the bonus, and the stall timer runs on (cells of one frontier
+                                     # take turns as its best cell while the robot is stuck before it)
     clearance_m: float = 0.45        # paths keep this far from walls when they can ...
     clearance_cost: float = 2.0      # ... at this extra price per cell nearer than that
     wedged_m: float = 0.05           # an obstacle this close ahead: back off ...
@@ -99,7 +97,6 @@ class Explorer:
         self._go_progress = (math.inf, 0.0)
         self._last_go = -math.inf
         self._progress = (math.inf, 0.0)   # best distance to the goal so far, and when
-        self._still = (math.inf, math.inf, 0.0, -math.inf)   # where the robot last moved from, when, and last asked
         self._backoff, self._backoff_turn = 0, 0.0   # control steps left reversing off a wall, and the turn
         self.closed: list[tuple[int, int, float]] = []   # (cell x, cell y, until): squeezes found impassable
         self._no_frontier = NothingFound()      # when no frontier could be reached ...
@@ -203,11 +200,10 @@ class Explorer:
         self._backing = False
         self._remember(x, y)
         if self.goal is not None:
-            still = self._standing_still(x, y, t)
             d = self._remaining(x, y) if self.path else math.hypot(x - self.goal[0], y - self.goal[1])
             if d < self._progress[0] - 0.2:
                 self._progress = (d, t)
-            elif t - self._progress[1] > p.stall_s or still:
+            elif t - self._progress[1] > p.stall_s:
                 self.banned.append(self.goal)      # we are not getting there: try elsewhere
                 self._close_ahead(x, y, yaw, t)
                 self.goal, self.path = None, []
@@ -223,7 +219,7 @@ class Explorer:
                 self.goal = None
                 return (0.0, 0.0) if self.exhausted else (0.0, self.params.turn_radps / 2)
             self.exhausted = False
-            if goal != self.goal:
+            if not self._same_goal(goal):
                 self._progress = (math.inf, t)
             self.goal = goal
             self.path = self._path_from_field(goal)
@@ -231,19 +227,6 @@ class Explorer:
                 self.goal = None
                 return 0.0, p.turn_radps / 2
         return self._follow(x, y, yaw, near, p.speed_mps)
-
-    def _standing_still(self, x: float, y: float, t: float) -> bool:
-        """Whether the robot has stood within ``still_m`` of one spot for ``still_s`` while
-        exploring toward a goal (a pause in exploring, such as a round at home, starts afresh)."""
-        sx, sy, since, last = self._still
-        self._still = (sx, sy, since, t)
-        if math.hypot(x - sx, y - sy) > self.params.still_m or t - last > 1.0:
-            self._still = (x, y, t, t)
-            return False
-        if t - since > self.params.still_s:
-            self._still = (x, y, t, t)
-            return True
-        return False
 
     def _same_goal(self, goal: tuple[float, float]) -> bool:
         return self.goal is not None and math.hypot(goal[0] - self.goal[0], goal[1] - self.goal[1]) < self.params.same_goal_m
