@@ -12,7 +12,6 @@ the paper's obstacle potential.
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -56,10 +55,6 @@ class Params:
     backoff_steps: int = 8           # ... for this many control steps
     closed_m: float = 0.3            # stuck on a path: the spot this far ahead is closed for planning ...
     closed_s: float = 120.0          # ... for this long (a squeeze between trees the robot cannot pass)
-    track_spacing_m: float = 0.15    # the guide remembers the way it came, a point this far from the last ...
-    track_points: int = 200          # ... this many of them (30 m) ...
-    way_back_points: int = 15        # ... and with no way to its destination on its map (wedged in a ring
-                                     # of mapped trees it squeezed into), drives back this many of them
 
 
 @dataclass
@@ -101,8 +96,6 @@ class Explorer:
         self.closed: list[tuple[int, int, float]] = []   # (cell x, cell y, until): squeezes found impassable
         self._no_frontier = NothingFound()      # when no frontier could be reached ...
         self._no_way = NothingFound()           # ... and when no path led to the destination
-        self.track: deque[tuple[float, float]] = deque(maxlen=self.params.track_points)   # the way it came
-        self._backing = False                   # driving back along the track: nothing is added to it
 
     # ---------------------------------------------------------------- map
     def observe(self, x: float, y: float, yaw: float, scan: np.ndarray, max_m: float) -> None:
@@ -197,8 +190,6 @@ class Explorer:
         # a squeeze closed while exploring opens again in time, as it does while going places:
         # it may be the only way out of the pocket the guide squeezed into
         self._expire_closed(t)
-        self._backing = False
-        self._remember(x, y)
         if self.goal is not None:
             d = self._remaining(x, y) if self.path else math.hypot(x - self.goal[0], y - self.goal[1])
             if d < self._progress[0] - 0.2:
@@ -244,7 +235,6 @@ class Explorer:
         Within ``sight_m`` of ``dest`` with no wall in between also counts as arrived."""
         p = self.params
         self._expire_closed(t)
-        self._remember(x, y)
         d = math.hypot(x - dest[0], y - dest[1])
         if self.destination == dest and self.path_end is not None:
             d_end = math.hypot(x - self.path_end[0], y - self.path_end[1])   # the reachable end of the way
@@ -275,25 +265,10 @@ class Explorer:
             self.destination = dest
             self.planned_at = t
             self.path = self._plan(x, y, dest)
-            self._backing = not self.path
-            if not self.path:
-                self.path = self._way_back()     # no way on the map: the way it came is one
             if not self.path:
                 return 0.0, p.turn_radps / 2, False
         v, w = self._follow(x, y, yaw, near, speed_mps or p.speed_mps)
         return v, w, False
-
-    def _remember(self, x: float, y: float) -> None:
-        if not self._backing and (not self.track or math.dist(self.track[-1], (x, y)) >= self.params.track_spacing_m):
-            self.track.append((x, y))
-
-    def _way_back(self) -> list[tuple[float, float]]:
-        """The last points of the way the guide came, newest first, taken off its track (so
-        that the next way back goes on from there)."""
-        way = []
-        while self.track and len(way) < self.params.way_back_points:
-            way.append(self.track.pop())
-        return way
 
     def _close_ahead(self, x: float, y: float, yaw: float, t: float) -> None:
         """Close the spot the robot is stuck at for a while: toward the next waypoint (or

@@ -60,26 +60,6 @@ def test_a_guide_in_a_pocket_between_trees_plans_between_the_walls_themselves():
     assert path and path[-1] == (0.5, 0.5)
 
 
-def test_a_guide_sealed_in_on_its_map_drives_back_the_way_it_came():
-    """In a forest a guide can squeeze into a ring of trees that its map then shows closed
-    even between the walls; one turned on the spot for 1,700 s on its way home."""
-    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
-    g = ex.grid
-    g.logodds[:, :] = -5
-    c = int(3.0 / g.cell_m)
-    g.logodds[c - 2:c + 3, c - 2:c + 3] = 50
-    g.logodds[c - 1:c + 2, c - 1:c + 2] = -5                 # a closed ring of trees round (3, 3)
-    t = 0.0
-    for k in range(12):                                      # it came in from the west along y = 3
-        ex.explore_step(1.8 + 0.1 * k, 3.0, 0.0, t, CLEAR)
-        t += 0.1
-    assert ex._plan(3.0, 3.0, (0.5, 0.5)) == []             # no way out on its map
-    v, w, arrived = ex.go_to_step(3.0, 3.0, 0.0, t, (0.5, 0.5), [9.0] * 8)
-    xs = [px for px, _ in ex.path]
-    assert not arrived and xs and all(py == 3.0 for _, py in ex.path)    # back along the track ...
-    assert xs == sorted(xs, reverse=True) and xs[-1] < 2.6                 # ... westwards, out of the ring
-
-
 def test_a_squeeze_the_guide_is_stuck_at_is_closed_for_a_while():
     ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
     ex.grid.logodds[:, :] = -5
