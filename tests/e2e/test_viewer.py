@@ -87,7 +87,8 @@ def test_play_advances_and_the_map_layer_draws(page):
     page.click("#play")
     page.wait_for_function("Number(document.body.dataset.frame) > 300", timeout=20_000)
     page.click("#play")
-    assert page.inner_text("#play") == "play"
+    # the button's label follows the player's state a frame later (a loaded machine is slower)
+    page.wait_for_function("document.getElementById('play').innerText === 'play'", timeout=5_000)
     without_map = page.evaluate(TINTED)
     page.select_option("#map-layer", "all")          # the guide's known cells, tinted over the arena
     assert page.evaluate(TINTED) > without_map + 1000
