@@ -204,9 +204,15 @@ def test_a_chain_member_that_dies_is_bypassed():
     assert g[behind]["parent"] == g[middle]["parent"]   # it follows the robot ahead of the dead one
 
 
-def test_a_chain_that_loses_its_leader_turns_round_behind_the_other_guide():
+def moving_chain_of_two_guides(natives):
+    """Guide 0 leads a moving chain (it never arrives), guide 1 is left out at its end.
+    ``natives(robot, down)`` gives extra or replacing natives for each robot; ``down()`` is
+    the set of robots killed so far."""
     stand_ins = Stand_ins()
-    harness = None
+    made = []
+
+    def down() -> set:
+        return made[0].down if made else set()
 
     def setup(robot):
         stand_ins.for_robot(robot)
@@ -215,16 +221,24 @@ def test_a_chain_that_loses_its_leader_turns_round_behind_the_other_guide():
         if robot.rid == 1:                                  # a second guide, which finds nothing
             vm.set_global("robot_type", "guide")
             vm.set_global("radiation", {"detected": 0, "intensity": 0.0})
-        vm.register("follow", lambda rid, stop, speed=None: None if rid in harness.down else 60.0)
         vm.register("go_to", lambda x, y, speed=None: 0)   # the chain never arrives: it keeps moving
+        for name, fn in natives(robot, down).items():
+            vm.register(name, fn)
 
     harness = graph_harness(compile_file(str(MISSION)), 2 + N_WORKERS, "full", seed=3, setup=setup)
+    made.append(harness)
     g = {rid: r.vm.globals for rid, r in harness.robots.items()}
     for _ in range(1500):
         harness.step()
         if g[0].get("state") == "lead" and g[1].get("state") == "committed":
             break
     assert g[0]["state"] == "lead" and g[1]["state"] == "committed"   # the left-out guide is at the end
+    return harness, g
+
+
+def test_a_chain_that_loses_its_leader_turns_round_behind_the_other_guide():
+    harness, g = moving_chain_of_two_guides(
+        lambda robot, down: {"follow": lambda rid, stop, speed=None: None if rid in down() else 60.0})
     harness.run(50)
     harness.pending.append((harness.step_count + 1, 0, "kill"))
     harness.run(int(g[2]["LEADER_TIMEOUT"]) + 100)
@@ -245,28 +259,11 @@ def test_the_part_of_a_chain_left_out_of_hearing_turns_round_behind_its_guide():
     """A member held up until the chain ahead is out of range (one worker going round a
     building) hears neither its parent nor the robot ahead of it: its part of the chain turns
     round behind the guide at the end, which leads it on; the chain ahead keeps its leader."""
-    stand_ins = Stand_ins()
     deaf: set[int] = set()          # robots that hear nobody ahead of them ...
     retracing: set[int] = set()     # ... and still have some of their parent's trail ahead
-
-    def setup(robot):
-        stand_ins.for_robot(robot)
-        vm = robot.vm
-        vm.set_global("n_guides", 2)
-        if robot.rid == 1:                                  # a second guide, which finds nothing
-            vm.set_global("robot_type", "guide")
-            vm.set_global("radiation", {"detected": 0, "intensity": 0.0})
-        vm.register("follow", lambda rid, stop, speed=None: None if robot.rid in deaf else 60.0)
-        vm.register("retrace", lambda speed=None: 120.0 if robot.rid in retracing else None)
-        vm.register("go_to", lambda x, y, speed=None: 0)   # the chain never arrives: it keeps moving
-
-    harness = graph_harness(compile_file(str(MISSION)), 2 + N_WORKERS, "full", seed=3, setup=setup)
-    g = {rid: r.vm.globals for rid, r in harness.robots.items()}
-    for _ in range(1500):
-        harness.step()
-        if g[0].get("state") == "lead" and g[1].get("state") == "committed":
-            break
-    assert g[0]["state"] == "lead" and g[1]["state"] == "committed"
+    harness, g = moving_chain_of_two_guides(lambda robot, down: {
+        "follow": lambda rid, stop, speed=None: None if robot.rid in deaf else 60.0,
+        "retrace": lambda speed=None: 120.0 if robot.rid in retracing else None})
     workers = [w for w in g if w >= 2]
     by_slot = {g[w]["slot"]: w for w in workers}
     left_out, ahead = by_slot[5], [by_slot[s] for s in range(1, 5)]
