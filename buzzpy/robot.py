@@ -121,7 +121,7 @@ class Robot:
     def _receive(self, deliveries: list[Delivery], counters: TrafficCounters):
         messages = []
         neighbours: dict[int, tuple[float, float, float]] = {}
-        decode, vm, rid = self.decoder.decode, self.vm, self.rid
+        decoded, decode, vm, rid = self.decoder.decoded, self.decoder.decode, self.vm, self.rid
         received = malformed_packets = malformed_messages = oversized = 0
         longest = self.budget + OVERSIZE_MARGIN
         for packet, distance, azimuth, elevation in deliveries:
@@ -129,11 +129,15 @@ class Robot:
             if len(packet) > longest:
                 oversized += 1          # no robot of this swarm sends that much: not read at all
                 continue
-            try:
-                sender, msgs, bad = decode(vm, packet)
-            except PacketError:
-                malformed_packets += 1
-                continue
+            found = decoded.get(packet)     # another receiver decoded it already (the common case)
+            if type(found) is tuple:
+                sender, msgs, bad = found
+            else:
+                try:
+                    sender, msgs, bad = decode(vm, packet)
+                except PacketError:
+                    malformed_packets += 1
+                    continue
             malformed_messages += bad
             if sender == rid:
                 continue

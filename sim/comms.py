@@ -39,7 +39,13 @@ class RangeMedium:
         """(receiver, sender, distance in m) for every pair that can hear each other now."""
         i, j, d = close_pairs(poses, self.range_m)
         if self.line_of_sight and len(i):
-            keep = line_of_sight(self.arena, poses[i, :2], poses[j, :2])
+            # a line of sight is the same both ways: test each pair once, from the lower index
+            once = i < j
+            a, b = i[once], j[once]
+            clear = np.zeros((len(poses), len(poses)), dtype=bool)
+            clear[a, b] = line_of_sight(self.arena, poses[a, :2], poses[b, :2])
+            clear |= clear.T
+            keep = clear[i, j]
             i, j, d = i[keep], j[keep], d[keep]
         return i, j, d
 

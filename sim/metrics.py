@@ -91,7 +91,7 @@ class CoverageReporter:
         reach = int(math.ceil(footprint_m / self.block_m))      # cells around the robot's own, each way
         span = np.arange(-reach, reach + 1)
         self._offsets = np.array([(dx, dy) for dy in span for dx in span])      # [K, 2]
-        self._placed: np.ndarray | None = None     # where each robot last covered cells
+        self._placed: np.ndarray | list | None = None   # where each robot last covered cells
         self._offset_list = self._offsets.tolist()
         self._covered: set[int] = set()            # cells holding a time (the loop's shortcut)
 
@@ -105,10 +105,13 @@ class CoverageReporter:
             return
         rows, cols = self.first_visit_s.shape
         if len(world.poses) <= self.few_robots:  # then a Python loop is cheaper than numpy's calls
-            first, t, block = self.first_visit_s, world.time_s, self.block_m
+            # times only grow: a cell entered before keeps its time, so only new cells are written
+            first, t, block, covered = self.first_visit_s, world.time_s, self.block_m, self._covered
             for x, y in world.poses[:, :2].tolist():
                 ix, iy = min(max(int(x / block), 0), cols - 1), min(max(int(y / block), 0), rows - 1)
-                if first[iy, ix] > t:
+                at = iy * cols + ix
+                if at not in covered:
+                    covered.add(at)
                     first[iy, ix] = t
             return
         cells = (world.poses[:, :2] / self.block_m).astype(np.int64)
@@ -123,11 +126,13 @@ class CoverageReporter:
         covers nothing new: its cells hold earlier times already)."""
         rows, cols = self.first_visit_s.shape
         xy = world.poses[:, :2]
-        if self._placed is None or len(self._placed) != len(xy):
-            self._placed = np.full((len(xy), 2), np.inf)
         if len(xy) <= self.few_robots:     # then a Python loop is cheaper than numpy's calls
+            if self._placed is None or len(self._placed) != len(xy):
+                self._placed = [(math.inf, math.inf)] * len(xy)    # a list: read one by one
             self._record_footprint_few(world.time_s, xy.tolist(), rows, cols)
             return
+        if self._placed is None or len(self._placed) != len(xy):
+            self._placed = np.full((len(xy), 2), np.inf)
         moved = ((xy - self._placed) ** 2).sum(axis=1) > MOVED_M ** 2
         if not moved.any():
             return
@@ -149,7 +154,7 @@ class CoverageReporter:
         moved2, offsets = MOVED_M ** 2, self._offset_list
         covered = self._covered
         for k, (x, y) in enumerate(xy):
-            px, py = placed[k].tolist()
+            px, py = placed[k]
             dx, dy = x - px, y - py
             if not dx * dx + dy * dy > moved2:
                 continue

@@ -214,15 +214,27 @@ def _sampled_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, k: int) -> np.
 
 
 def _flat_cells(arena: Arena, a: np.ndarray, diff: np.ndarray, f: np.ndarray) -> np.ndarray:
-    """[P, F] flat grid indices of the points a + diff * f (clamped to the grid)."""
+    """[P, F] flat grid indices of the points a + diff * f (clamped to the grid).
+
+    The points lie between a and a + diff; when both ends are inside the grid with a cell
+    to spare, so are the points (rounding moves them by far less than a cell), and the
+    clamping, a third of the work, is skipped."""
     rows, cols = arena.grid.shape
     cell = arena.cell_m
+    ends = (a, a + diff)
+    inside = (min(e.min() for e in ends) >= cell and max(e[:, 0].max() for e in ends) < (cols - 1) * cell
+              and max(e[:, 1].max() for e in ends) < (rows - 1) * cell)
     px = diff[:, 0, None] * f                 # in place from here: (a + diff * f) / cell
     px += a[:, 0, None]
     px /= cell
     py = diff[:, 1, None] * f
     py += a[:, 1, None]
     py /= cell
+    if inside:
+        iy = py.astype(np.int64)
+        iy *= cols
+        iy += px.astype(np.int64)
+        return iy
     iy = _clamped(py.astype(np.int64), rows)
     iy *= cols
     iy += _clamped(px.astype(np.int64), cols)

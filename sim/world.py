@@ -229,11 +229,14 @@ class World:
         """Every robot's control step (its Buzz ``step()``), and its packet onto the medium."""
         packets: dict[int, bytes] = {}
         used = self.published
+        if not used:
+            refresh = None          # the script reads no sensor global
         for r in self.robots:
             if not r.powered:
                 continue
-            def refresh(robot, devices=r.devices):
-                publish.publish(robot.vm, devices, used)
+            if used:
+                def refresh(robot, devices=r.devices):
+                    publish.publish(robot.vm, devices, used)
             packet = r.robot.control_step(() if r.deaf else inboxes.get(r.rid, ()), before_step=refresh)
             self._note_error(r)
             if not r.robot.alive:
@@ -251,7 +254,7 @@ class World:
         poses = self.poses
         n = len(poses)
         noise = self.scenario.noise
-        near = sensors.close_pairs(poses, 2.0 + 2 * RADIUS_M + 0.1)
+        near = None     # pairs close enough to block a ranger's rays, found if a ranger is used
         out: list[dict] = [{} for _ in range(n)]
         if "pose" in self.used:
             for k, p in enumerate(poses.tolist()):
@@ -274,6 +277,9 @@ class World:
 
         def fill_ranger(device: str, spec: sensors.RangerSpec) -> None:
             # only robots this close can block a ray (it starts on the body, at RADIUS_M)
+            nonlocal near
+            if near is None:
+                near = sensors.close_pairs(poses, 2.0 + 2 * RADIUS_M + 0.1)
             close = near[2] <= spec.max_m + 3 * RADIUS_M
             pairs = (near[0][close], near[1][close])
             distances = sensors.rangers(self.arena, poses, spec, RADIUS_M, pairs, self.rng)

@@ -26,20 +26,12 @@ class OutQueue:
     def is_empty(self) -> bool:
         return not any(self.queues)
 
-    def first(self) -> Message | None:
-        for q in self.queues:
-            if q:
-                return q[0]
-        return None
-
-    def pop_first(self) -> Message | None:
-        for kind, q in enumerate(self.queues):
-            if q:
-                msg = q.popleft()
-                if kind in (VSTIG_PUT, VSTIG_QUERY):
-                    self._vstig.pop((msg.vstig_id, msg.key), None)
-                return msg
-        return None
+    def pop(self, kind: int) -> Message:
+        """Take the first message of one type (the packet builder serves the types in order)."""
+        msg = self.queues[kind].popleft()
+        if kind == VSTIG_PUT or kind == VSTIG_QUERY:
+            self._vstig.pop((msg.vstig_id, msg.key), None)
+        return msg
 
     # ------------------------------------------------------------- appends
     def broadcast(self, topic: str, value: Any) -> None:

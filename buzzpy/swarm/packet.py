@@ -56,27 +56,35 @@ def build_packet(vm, sender: int, out: OutQueue, counters: TrafficCounters,
     head = header(sender)
     parts = [head]
     used = len(head)
-    while True:
-        msg = out.first()
-        if msg is None:
+    sent, dropped = counters.sent, counters.dropped
+    full = False
+    for kind, queue in enumerate(out.queues):     # in priority order: the first one left is served
+        while queue:
+            msg = queue[0]
+            try:
+                data = encode_message(vm, msg)
+            except Unserializable:
+                out.pop(kind)
+                dropped[kind] += 1
+                continue
+            if len(head) + len(data) > budget:
+                out.pop(kind)  # it could never fit, even in an empty packet
+                dropped[kind] += 1
+                continue
+            if used + len(data) > budget:
+                full = True
+                break
+            out.pop(kind)
+            parts.append(data)
+            used += len(data)
+            sent[kind] += 1
+        if full:
             break
-        try:
-            data = encode_message(vm, msg)
-        except Unserializable:
-            out.pop_first()
-            counters.dropped[msg.kind] += 1
-            continue
-        if len(head) + len(data) > budget:
-            out.pop_first()  # it could never fit, even in an empty packet
-            counters.dropped[msg.kind] += 1
-            continue
-        if used + len(data) > budget:
-            break
-        out.pop_first()
-        parts.append(data)
-        used += len(data)
-        counters.sent[msg.kind] += 1
-    if spare is not None and out.is_empty():
+    if full:
+        deferred = counters.deferred
+        for kind, queue in enumerate(out.queues):
+            deferred[kind] += len(queue)
+    elif spare is not None:
         for msg in spare():
             try:
                 data = encode_message(vm, msg)
@@ -86,10 +94,8 @@ def build_packet(vm, sender: int, out: OutQueue, counters: TrafficCounters,
                 break
             parts.append(data)
             used += len(data)
-            counters.sent[msg.kind] += 1
+            sent[msg.kind] += 1
             counters.repairs += 1
-    for kind, queue in enumerate(out.queues):
-        counters.deferred[kind] += len(queue)
     packet = b"".join(parts)
     counters.bytes_sent += len(packet)
     counters.packets_sent += 1
@@ -145,23 +151,25 @@ class PacketDecoder:
     """
 
     def __init__(self) -> None:
-        self._cache: dict[bytes, tuple[int, list[Message], int] | PacketError] = {}
+        # this step's decodings by packet; a receiver looks a packet up here first, and
+        # calls ``decode`` for what is missing (or is a PacketError to raise)
+        self.decoded: dict[bytes, tuple[int, list[Message], int] | PacketError] = {}
         self._unpacker: msgpack.Unpacker | None = None  # reused: making one costs as much as a parse
 
     def new_step(self) -> None:
-        self._cache.clear()
+        self.decoded.clear()
 
     def cached(self, data: bytes) -> tuple[int, list[Message], int] | None:
         """This step's decoding of a packet if some robot decoded it already, else None.
         For onlookers (a recorder) that must not register strings in any robot's VM."""
-        found = self._cache.get(data)
+        found = self.decoded.get(data)
         return None if isinstance(found, PacketError) else found
 
     def decode(self, vm, data: bytes) -> tuple[int, list[Message], int]:
-        cached = self._cache.get(data)
+        cached = self.decoded.get(data)
         if cached is None:
-            if len(self._cache) >= MAX_CACHED:
-                self._cache.clear()   # a host that never calls new_step (one robot), or a flood
+            if len(self.decoded) >= MAX_CACHED:
+                self.decoded.clear()   # a host that never calls new_step (one robot), or a flood
             ctx = Decoding(vm)
             if self._unpacker is None:
                 self._unpacker = unpacker()
@@ -169,11 +177,11 @@ class PacketDecoder:
                 result = _parse(ctx, data, self._unpacker)
             except PacketError as err:
                 self._unpacker = None
-                self._cache[data] = err.with_traceback(None)   # no frames pinned by the cache
+                self.decoded[data] = err.with_traceback(None)   # no frames pinned by the cache
                 raise
             if ctx.vm_specific:
                 return result
-            self._cache[data] = cached = result
+            self.decoded[data] = cached = result
             return result
         if isinstance(cached, PacketError):
             raise cached

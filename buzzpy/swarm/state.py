@@ -88,6 +88,8 @@ class SwarmState:
         entry this robot holds. A PUT lost on the air is not resent by anyone, so each robot
         re-announces what it holds in its packets' idle bytes: under loss every entry reaches
         every robot in the end, and nothing queued is ever delayed by it."""
+        if not self.stigmergies and not self._repair_todo:
+            return []                    # nothing held (most scripts use no stigmergy)
         picked, refilled = [], False
         count = self.repairs_per_step    # 0 turns repair off
         while len(picked) < count:

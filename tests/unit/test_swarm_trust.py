@@ -78,7 +78,7 @@ def test_the_decoder_cache_stays_bounded_under_a_flood_of_bad_packets():
             decoder.decode(r.vm, b"\x01" + os.urandom(30))
         except Exception:   # noqa: BLE001 - most are malformed: what matters is the cache's size
             pass
-    assert len(decoder._cache) <= MAX_CACHED
+    assert len(decoder.decoded) <= MAX_CACHED
 
 
 def test_lost_puts_are_repaired_under_loss_within_the_budget():
