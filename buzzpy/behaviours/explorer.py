@@ -22,6 +22,11 @@ from buzzpy.behaviours.planning import astar_field, clear_line, cost_field, infl
 from buzzpy.behaviours.sgba import wrap
 
 
+# A way no longer than this many times the arrival tolerance counts as in plain view
+# (``Explorer._short_way``): round a cell-thick corner, not round a wall.
+SHORT_WAY = 1.5
+
+
 @dataclass(frozen=True)
 class Params:
     cell_m: float = 0.2
@@ -96,10 +101,27 @@ class Explorer:
         self.closed: list[tuple[int, int, float]] = []   # (cell x, cell y, until): squeezes found impassable
         self._no_frontier = NothingFound()      # when no frontier could be reached ...
         self._no_way = NothingFound()           # ... and when no path led to the destination
+        self._last_cell: tuple[int, int] | None = None          # where the last scan was taken
 
     # ---------------------------------------------------------------- map
     def observe(self, x: float, y: float, yaw: float, scan: np.ndarray, max_m: float) -> None:
         self.grid.integrate_scan(x, y, yaw, np.asarray(scan, dtype=float), max_m)
+        self._visit(x, y)
+
+    def _visit(self, x: float, y: float) -> None:
+        """Mark the robot's cell as visited. Scans come a few centimetres apart, so the cells
+        visited in turn touch; a diagonal move also marks the side cell the robot crossed
+        (its previous x with its new y, or the other way round, whichever its centre was
+        nearer), so that the visited cells connect without cutting a corner."""
+        cell = self.grid.cell(x, y)
+        last = self._last_cell
+        self._last_cell = cell
+        if cell == last:
+            return
+        self.grid.visit(cell)
+        if last is not None and abs(cell[0] - last[0]) == 1 and abs(cell[1] - last[1]) == 1:
+            cx, cy = self.grid.centre(*cell)
+            self.grid.visit((last[0], cell[1]) if abs(x - cx) > abs(y - cy) else (cell[0], last[1]))
 
     def _blocked(self, unknown_blocks: bool, at: tuple[float, float] | None = None,
                  grown: bool = True) -> np.ndarray:
@@ -116,18 +138,21 @@ class Explorer:
             r = cells + 1
             window = (slice(max(ay - r, 0), ay + r + 1), slice(max(ax - r, 0), ax + r + 1))
             blocked[window] &= occupied[window]
+        visited = g.visited
+        blocked &= ~visited
         for cx, cy, _ in self.closed:
             blocked[max(cy - 1, 0):cy + 2, max(cx - 1, 0):cx + 2] = True
         if at is not None:
-            blocked[ay, ax] = occupied[ay, ax]   # never close the robot in
+            blocked[ay, ax] = occupied[ay, ax] and not visited[ay, ax]   # never close the robot in
         if unknown_blocks:
-            blocked |= ~g.known()
+            blocked |= ~(g.known() | visited)
         return blocked
 
     def _planning_state(self, x: float, y: float) -> tuple:
-        """What every path from (x, y) depends on: the map's classes, the robot's cell and the
-        closed squeezes."""
-        return self.grid.classes(), self.grid.cell(x, y), tuple((cx, cy) for cx, cy, _ in self.closed)
+        """What every path from (x, y) depends on: the map's classes, the robot's cell, the
+        closed squeezes and the visited cells (which only grow: their number tells them apart)."""
+        return (self.grid.classes(), self.grid.cell(x, y), tuple((cx, cy) for cx, cy, _ in self.closed),
+                self.grid.visited_cells)
 
     def _near_walls(self) -> np.ndarray:
         """Cells closer to a wall than the clearance: passable, but paths avoid them when a
@@ -240,9 +265,10 @@ class Explorer:
             d_end = math.hypot(x - self.path_end[0], y - self.path_end[1])   # the reachable end of the way
         else:
             d_end = d
-        close = min(d, d_end) < (tolerance_m or p.goal_tol_m)
+        tolerance = tolerance_m or p.goal_tol_m
+        close = min(d, d_end) < tolerance
         if close and tolerance_needs_sight:
-            close = self.sees(x, y, dest)
+            close = self.sees(x, y, dest) or self._short_way(x, y, dest, tolerance)
         if close or (d < sight_m and self.sees(x, y, dest)):
             self.path = []
             return 0.0, 0.0, True
@@ -290,6 +316,13 @@ class Explorer:
         g = self.grid
         a, b = g.cell(x, y), g.cell(*dest)
         return clear_line(a, b, g.occupied())
+
+    def _short_way(self, x: float, y: float, dest: tuple[float, float], tolerance: float) -> bool:
+        """The way planned to ``dest`` is nearly straight and short: as good as in plain view.
+        Walls on a map are as thick as the cells they touch, so in a cluttered spot the line
+        of sight crosses a mapped wall corner though the way round it is a metre; behind a
+        real wall (a maze) the way round is long."""
+        return bool(self.path) and self.destination == dest and self._remaining(x, y) <= SHORT_WAY * tolerance
 
     def _remaining(self, x: float, y: float) -> float:
         """Length left along the current path: progress in a maze is measured along the way

@@ -25,6 +25,12 @@ class OccupancyGrid:
         self.changed = np.zeros((n, n), dtype=bool)   # cells changed since the last map exchange
         self._scratch = np.zeros(n * n, dtype=bool)   # all False between scans
         self._frontiers: tuple[bytes, int, list[np.ndarray]] | None = None   # the last answer, and its map
+        # Cells the robot's centre has been in: open for its paths whatever the log-odds say.
+        # Walls here are as thick as the cells their surface touches, so a gap the robot
+        # drove through can close on the map, and the robot would be shut in (or out of home).
+        # Its own: not exchanged with other guides.
+        self.visited = np.zeros((n, n), dtype=bool)
+        self.visited_cells = 0      # they only grow: their number tells two sets apart
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -36,6 +42,12 @@ class OccupancyGrid:
 
     def centre(self, ix: int, iy: int) -> tuple[float, float]:
         return (ix + 0.5) * self.cell_m, (iy + 0.5) * self.cell_m
+
+    def visit(self, cell: tuple[int, int]) -> None:
+        ix, iy = cell
+        if not self.visited[iy, ix]:
+            self.visited[iy, ix] = True
+            self.visited_cells += 1
 
     def free(self) -> np.ndarray:
         return self.logodds < 0
