@@ -327,11 +327,12 @@ class World:
         static = sensors.cast_rays(self.arena, poses[who, :2], angles, RADIUS_M, kind.lidar_range_m)
         d = static
         i, j, _ = sensors.close_pairs(poses, kind.lidar_range_m + 2 * RADIUS_M)
-        keep = np.isin(i, who)
+        row_of = np.full(len(poses), -1)          # each scanner's row in the scans, -1 for the others
+        row_of[who] = np.arange(len(who))
+        keep = row_of[i] >= 0
         if keep.any():
             # other robots block the scan: rows of the scanners first, then every robot as a body
-            row_of = {k: n for n, k in enumerate(who.tolist())}
-            scanner_rows = np.array([row_of[k] for k in i[keep].tolist()])
+            scanner_rows = row_of[i[keep]]
             bodies = np.vstack([poses[who, :2], poses[:, :2]])
             ray_angles = np.vstack([angles, np.zeros((len(poses), angles.shape[1]))])
             occl = sensors.robot_occlusion(bodies, ray_angles, RADIUS_M, kind.lidar_range_m, RADIUS_M,
