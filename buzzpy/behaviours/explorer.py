@@ -228,6 +228,11 @@ class Explorer:
         if need_plan:
             self.planned_at = t
             goal = self.choose_frontier(x, y, list(others))
+            if goal is None and self.banned and self.grid.frontiers(p.min_frontier_cells):
+                # every frontier in reach was given up (a street map's guides stood still for
+                # hours): try them again, another way or from elsewhere they may be reached
+                self.banned = []
+                goal = self.choose_frontier(x, y, list(others))
             if goal is None:
                 # finished only when no frontier is left at all; unreachable ones may open up
                 self.exhausted = not self.grid.frontiers()

@@ -109,3 +109,16 @@ def test_robots_start_in_plain_view_of_home_before_spots_behind_a_wall():
     arena = Arena(grid=grid, cell_m=0.1, home=(3.0, 3.0), targets=[(5.5, 5.5)])
     spots = start_positions(arena, 9)
     assert all(x < 3.1 for x, _ in spots)            # nobody parked behind the wall
+
+
+def test_a_guide_that_gave_up_every_frontier_in_reach_tries_them_again():
+    """A street map's two guides had banned the last frontiers they could reach and stood
+    turning on the spot for three hours, the target unfound."""
+    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
+    ex.grid.logodds[:, :] = -5
+    ex.grid.logodds[:, int(5.0 / ex.grid.cell_m):] = 0      # unknown beyond x = 5 m: one frontier
+    frontier = ex.choose_frontier(1.0, 1.0, [])
+    ex.banned.append(frontier)                               # given up once
+    assert ex.choose_frontier(1.0, 1.0, []) is None
+    ex.explore_step(1.0, 1.0, 0.0, 0.0, CLEAR)
+    assert ex.goal is not None and ex.banned == [] and not ex.exhausted
