@@ -18,7 +18,8 @@ from typing import Any, Callable
 import numpy as np
 
 from buzzpy.behaviours.grid import OccupancyGrid
-from buzzpy.behaviours.planning import astar_field, clear_line, cost_field, inflate, nearest_open, path_to, shortcut
+from buzzpy.behaviours.planning import (astar_field, clear_line, cost_field, inflate, nearest_open, nearest_reached,
+                                        path_to, shortcut)
 from buzzpy.behaviours.sgba import wrap
 
 
@@ -124,11 +125,13 @@ class Explorer:
             self.grid.visit((last[0], cell[1]) if abs(x - cx) > abs(y - cy) else (cell[0], last[1]))
 
     def _blocked(self, unknown_blocks: bool, at: tuple[float, float] | None = None,
-                 grown: bool = True) -> np.ndarray:
+                 grown: bool = True, track: bool = False) -> np.ndarray:
         """Cells a path may not enter: walls grown by the robot's radius and a margin, or the
         walls alone when not ``grown`` (and unknown cells if asked). Around ``at``, the robot's
         own position, only the walls themselves count: a robot squeezed between trees stands
-        inside their margins and must still get out. Closed squeezes block too."""
+        inside their margins and must still get out. With ``track``, the cells the robot has
+        been in are open whatever the map says (a last resort: paths along them hug walls).
+        Closed squeezes block too."""
         g = self.grid
         cells = max(1, int(math.ceil(self.params.inflate_m / g.cell_m)))
         occupied = g.occupied()
@@ -138,14 +141,15 @@ class Explorer:
             r = cells + 1
             window = (slice(max(ay - r, 0), ay + r + 1), slice(max(ax - r, 0), ax + r + 1))
             blocked[window] &= occupied[window]
-        visited = g.visited
-        blocked &= ~visited
+        if track:
+            blocked &= ~g.visited
         for cx, cy, _ in self.closed:
             blocked[max(cy - 1, 0):cy + 2, max(cx - 1, 0):cx + 2] = True
         if at is not None:
-            blocked[ay, ax] = occupied[ay, ax] and not visited[ay, ax]   # never close the robot in
+            # never close the robot in
+            blocked[ay, ax] = occupied[ay, ax] and not (track and g.visited[ay, ax])
         if unknown_blocks:
-            blocked |= ~(g.known() | visited)
+            blocked |= ~(g.known() | g.visited) if track else ~g.known()
         return blocked
 
     def _planning_state(self, x: float, y: float) -> tuple:
@@ -163,7 +167,8 @@ class Explorer:
     # ---------------------------------------------------------------- exploring
     def choose_frontier(self, x: float, y: float, others: list[tuple[float, float]]) -> tuple[float, float] | None:
         """The best frontier reachable with walls grown by the margin; failing that, one
-        reachable between the walls themselves (a guide in a pocket between trees).
+        reachable between the walls themselves (a guide in a pocket between trees); failing
+        both, the same along its own track too (a gap it came through closed on its map).
 
         A guide with no frontier in reach turns on the spot and asks again every step; the
         answer is None again as long as nothing it depends on changed: the map's classes, the
@@ -171,16 +176,18 @@ class Explorer:
         weigh the frontiers that can be reached)."""
         return self._no_frontier.search(
             self._planning_state(x, y) + (tuple(self.banned),),
-            lambda: self._choose_frontier_on(x, y, others, True) or self._choose_frontier_on(x, y, others, False))
+            lambda: (self._choose_frontier_on(x, y, others, True) or self._choose_frontier_on(x, y, others, False)
+                     or self._choose_frontier_on(x, y, others, True, track=True)
+                     or self._choose_frontier_on(x, y, others, False, track=True)))
 
     def _choose_frontier_on(self, x: float, y: float, others: list[tuple[float, float]],
-                            grown: bool) -> tuple[float, float] | None:
+                            grown: bool, track: bool = False) -> tuple[float, float] | None:
         p, g = self.params, self.grid
         start = g.cell(x, y)
         clusters = g.frontiers(self.params.min_frontier_cells)
         if not clusters:
             return None
-        blocked = self._blocked(unknown_blocks=True, at=(x, y), grown=grown)
+        blocked = self._blocked(unknown_blocks=True, at=(x, y), grown=grown, track=track)
         near_walls = self._near_walls()
         field_ = cost_field(blocked, start, extra_cost=np.where(near_walls, p.clearance_cost, 0.0))
         self._last_field, self._last_blocked = field_, blocked | near_walls
@@ -359,7 +366,9 @@ class Explorer:
         """A path through mapped free space, which the robot has seen to be open (in a maze a
         short cut through unknown cells is usually a dead end); failing that, one that may
         cross unknown cells at a price; failing both, one between the walls themselves, which
-        only a pocket between trees needs (the clearance cost still keeps it off them).
+        only a pocket between trees needs (the clearance cost still keeps it off them); failing
+        all, the same two along its own track too (``_blocked``'s ``track``: the map closed a
+        gap the robot drove through).
 
         A robot with no way to its destination asks again every step; as in
         ``choose_frontier``, the answer stays "none" until its map's classes, its cell, the
@@ -367,18 +376,27 @@ class Explorer:
         return self._no_way.search(
             self._planning_state(x, y) + (goal,),
             lambda: (self._plan_on(x, y, goal, known_only=True) or self._plan_on(x, y, goal, known_only=False)
-                     or self._plan_on(x, y, goal, known_only=False, grown=False))) or []
+                     or self._plan_on(x, y, goal, known_only=False, grown=False)
+                     or self._plan_on(x, y, goal, known_only=False, track=True)
+                     or self._plan_on(x, y, goal, known_only=False, grown=False, track=True))) or []
 
     def _plan_on(self, x: float, y: float, goal: tuple[float, float], known_only: bool,
-                 grown: bool = True) -> list[tuple[float, float]]:
+                 grown: bool = True, track: bool = False) -> list[tuple[float, float]]:
         g = self.grid
-        blocked = self._blocked(unknown_blocks=known_only, at=(x, y), grown=grown)
+        blocked = self._blocked(unknown_blocks=known_only, at=(x, y), grown=grown, track=track)
         near_walls = self._near_walls()
         extra = np.where(g.known(), 0.0, self.params.unknown_cost) + np.where(near_walls, self.params.clearance_cost, 0.0)
-        end = nearest_open(blocked, g.cell(*goal), int(math.ceil(self.params.stall_arrive_m / g.cell_m)))
+        radius = int(math.ceil(self.params.stall_arrive_m / g.cell_m))
+        if track:
+            # the track may pass near the goal without reaching it (a guide's track starts at
+            # its spot near home): then the tracked cell nearest the goal that can be reached
+            field_ = cost_field(blocked, g.cell(x, y), extra_cost=extra)
+            end = nearest_reached(field_, g.cell(*goal), radius, among=g.visited)
+        else:
+            end = nearest_open(blocked, g.cell(*goal), radius)
+            field_ = astar_field(blocked, g.cell(x, y), end, extra_cost=extra) if end is not None else None
         if end is None:
             return []
-        field_ = astar_field(blocked, g.cell(x, y), end, extra_cost=extra)
         cells = path_to(field_, end)
         if cells is None:
             return []

@@ -274,13 +274,26 @@ def _evenly(start: float, stop: float, n: int) -> np.ndarray:
 def nearest_open(blocked: np.ndarray, cell: tuple[int, int], radius: int) -> tuple[int, int] | None:
     """The unblocked cell nearest ``cell`` within ``radius`` cells (itself if open), or None.
     A destination against a wall lies inside the inflated wall; this is where to go instead."""
+    return _nearest_where(~blocked, cell, radius)
+
+
+def nearest_reached(field: np.ndarray, cell: tuple[int, int], radius: int,
+                    among: np.ndarray) -> tuple[int, int] | None:
+    """``cell`` if a cost field reaches it, else the cell nearest it within ``radius`` cells
+    that the field reaches and ``among`` allows, or None."""
     x, y = cell
-    if not blocked[y, x]:
+    if np.isfinite(field[y, x]):
         return cell
-    rows, cols = blocked.shape
+    return _nearest_where(np.isfinite(field) & among, cell, radius)
+
+
+def _nearest_where(allowed: np.ndarray, cell: tuple[int, int], radius: int) -> tuple[int, int] | None:
+    x, y = cell
+    if allowed[y, x]:
+        return cell
+    rows, cols = allowed.shape
     x0, y0 = max(x - radius, 0), max(y - radius, 0)
-    window = ~blocked[y0:min(y + radius + 1, rows), x0:min(x + radius + 1, cols)]
-    ys, xs = np.nonzero(window)
+    ys, xs = np.nonzero(allowed[y0:min(y + radius + 1, rows), x0:min(x + radius + 1, cols)])
     if len(xs) == 0:
         return None
     k = int(np.argmin((xs + x0 - x) ** 2 + (ys + y0 - y) ** 2))

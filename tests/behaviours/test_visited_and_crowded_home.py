@@ -1,4 +1,4 @@
-"""A guide's own track stays open on its map, and a crowded home counts as reached.
+"""A guide's own track opens a way its map has closed, and a crowded home counts as reached.
 
 Both from the street map Boston_0 with 6 guides: its home is a junction among small
 buildings, where the map's walls (as thick as the 0.2 m cells their surface touches) closed
@@ -53,7 +53,7 @@ def test_the_track_does_not_open_a_squeeze_found_impassable():
     _drive(ex, (1.0, 3.0), (5.0, 3.0))
     ex.path = [(2.0, 3.0)]
     ex._close_ahead(2.7, 3.0, 0.0, t=0.0)                       # stuck at the gap
-    blocked = ex._blocked(unknown_blocks=False, at=(5.0, 3.0))
+    blocked = ex._blocked(unknown_blocks=False, at=(5.0, 3.0), track=True)
     cx, cy, _ = ex.closed[0]
     assert blocked[cy, cx]
 
@@ -80,3 +80,28 @@ def test_home_behind_a_real_wall_is_not_reached_by_being_close():
     assert ex.path and ex._remaining(x, y) > SHORT_WAY * 3.0
     v, w, arrived = ex.go_to_step(x, y, 0.0, 0.1, (1.0, 3.0), CLEAR, tolerance_m=3.0, tolerance_needs_sight=True)
     assert not arrived
+
+
+def test_the_track_is_a_last_resort_paths_keep_off_it_while_the_map_has_a_way():
+    """Paths along the track hug walls: a leader led its chain through its own track in a
+    cluttered home and crawled there for 20 minutes, where the map had a way round."""
+    ex = _walled_in()
+    ex.grid.logodds[int(5.5 / 0.2):, int(3.0 / 0.2)] = -5       # a gap in the wall, far up
+    _drive(ex, (1.0, 3.0), (5.0, 3.0))                          # and a track through the wall
+    path = ex._plan(5.0, 3.0, (1.0, 3.0))
+    assert path and max(py for _, py in path) > 5.0             # round by the gap, not along the track
+
+
+def test_a_track_that_starts_near_home_leads_there_when_the_map_shuts_home_in():
+    """A guide starts at a spot near home, not at home: when home's surroundings are closed
+    on its map, its track still leads back to that spot, which is home enough."""
+    ex = Explorer(6.0, home=(1.0, 3.0), preferred_rad=0.0)
+    g = ex.grid
+    g.logodds[:, :] = -5
+    c = g.cell(1.0, 3.0)
+    g.logodds[c[1] - 3:c[1] + 4, c[0] - 3:c[0] + 4] = 5          # home walled in on the map ...
+    g.logodds[c[1] - 2:c[1] + 3, c[0] - 2:c[0] + 3] = -5          # ... round a small open square
+    assert ex._plan(5.0, 3.0, (1.0, 3.0)) == []
+    _drive(ex, (2.6, 3.0), (5.0, 3.0))                            # its start spot, 1.6 m from home
+    path = ex._plan(5.0, 3.0, (1.0, 3.0))
+    assert path and abs(path[-1][0] - 2.6) < 0.2 and abs(path[-1][1] - 3.0) < 0.2
