@@ -174,14 +174,24 @@ def line_of_sight(arena: Arena, a: np.ndarray, b: np.ndarray, step_m: float | No
     length = np.hypot(diff[:, 0], diff[:, 1])
     step = step_m or arena.cell_m / 2
     k = max(1, int(math.ceil(length.max() / step)))    # samples per segment, the same for all
+    inside = _well_inside(arena, a, b)
     if len(a) < SURE_MIN_SEGMENTS:
-        return _sampled_clear(arena, a, diff, k)
-    clear = _surely_clear(arena, a, diff, length)
+        return _sampled_clear(arena, a, diff, k, inside)
+    clear = _surely_clear(arena, a, diff, length, inside)
     if clear.all():
         return clear
     doubt = np.flatnonzero(~clear)
-    clear[doubt] = _sampled_clear(arena, a[doubt], diff[doubt], k)
+    clear[doubt] = _sampled_clear(arena, a[doubt], diff[doubt], k, inside)
     return clear
+
+
+def _well_inside(arena: Arena, a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether every end lies a cell or more inside the grid: the points between two such
+    ends need no clamping to the grid (rounding moves them by far less than a cell)."""
+    rows, cols = arena.grid.shape
+    cell = arena.cell_m
+    return bool(min(a.min(), b.min()) >= cell and max(a[:, 0].max(), b[:, 0].max()) < (cols - 1) * cell
+                and max(a[:, 1].max(), b[:, 1].max()) < (rows - 1) * cell)
 
 
 # Reach, in cells, of the coarse test: segments are sampled every 2 * (reach - 1) cells.
@@ -191,7 +201,7 @@ SURE_REACH_CELLS = 3
 SURE_MIN_SEGMENTS = 64
 
 
-def _surely_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, length: np.ndarray) -> np.ndarray:
+def _surely_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, length: np.ndarray, inside: bool) -> np.ndarray:
     """True for segments that certainly cross no obstacle cell; False means "sample it".
 
     Samples ``spacing`` apart leave every point of the segment within ``spacing / 2`` of
@@ -204,26 +214,20 @@ def _surely_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, length: np.ndar
     spacing = 2 * (reach - 1) * cell
     m = max(1, int(math.ceil(length.max() / spacing)))
     f = (np.arange(m + 1) / m)[None, :]                                   # [1, M+1], ends included
-    return ~arena.near_obstacles(reach)[_flat_cells(arena, a, diff, f)].any(axis=1)
+    return ~arena.near_obstacles(reach)[_flat_cells(arena, a, diff, f, inside)].any(axis=1)
 
 
-def _sampled_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, k: int) -> np.ndarray:
+def _sampled_clear(arena: Arena, a: np.ndarray, diff: np.ndarray, k: int, inside: bool) -> np.ndarray:
     """True where none of the k - 1 inner points a + diff * i / k falls in an obstacle cell."""
     f = (np.arange(1, k) / k)[None, :]                                   # [1, K-1] fractions
-    return ~arena.flat_grid[_flat_cells(arena, a, diff, f)].any(axis=1)
+    return ~arena.flat_grid[_flat_cells(arena, a, diff, f, inside)].any(axis=1)
 
 
-def _flat_cells(arena: Arena, a: np.ndarray, diff: np.ndarray, f: np.ndarray) -> np.ndarray:
-    """[P, F] flat grid indices of the points a + diff * f (clamped to the grid).
-
-    The points lie between a and a + diff; when both ends are inside the grid with a cell
-    to spare, so are the points (rounding moves them by far less than a cell), and the
-    clamping, a third of the work, is skipped."""
+def _flat_cells(arena: Arena, a: np.ndarray, diff: np.ndarray, f: np.ndarray, inside: bool) -> np.ndarray:
+    """[P, F] flat grid indices of the points a + diff * f, clamped to the grid unless the
+    segments' ends are ``inside`` it (``_well_inside``: clamping is a third of the work)."""
     rows, cols = arena.grid.shape
     cell = arena.cell_m
-    ends = (a, a + diff)
-    inside = (min(e.min() for e in ends) >= cell and max(e[:, 0].max() for e in ends) < (cols - 1) * cell
-              and max(e[:, 1].max() for e in ends) < (rows - 1) * cell)
     px = diff[:, 0, None] * f                 # in place from here: (a + diff * f) / cell
     px += a[:, 0, None]
     px /= cell

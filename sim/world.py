@@ -40,6 +40,7 @@ class SimRobot:
     robot: Robot
     devices: Devices
     index: int
+    publish_readings: Callable[[Robot], None] | None = None   # the control step's hook: sensor globals
     error_logged: bool = False
     powered: bool = True     # faults (sim/faults.py): a killed robot runs nothing and sends nothing
     mute: bool = False
@@ -186,6 +187,10 @@ class World:
                       rng_seed=self.scenario.seed * 100_003 + rid, warning=output, decoder=self.decoder)
         wheels = DriveCommand(self.scenario.max_speed_mps)
         sim_robot = SimRobot(rid, kind, robot, sim_devices(self, index, kind, wheels), index)
+        devices = sim_robot.devices
+        # made once per robot, not every step; reads the sensor globals to publish as they are
+        # then (``require`` may add some)
+        sim_robot.publish_readings = lambda robot: publish.publish(robot.vm, devices, self.published)
         publish.install(robot.vm, kind.name, wheels, self.scenario.params, output)
         if natives is not None:
             for name, fn in natives(self, sim_robot).items():
@@ -228,16 +233,12 @@ class World:
     def control(self, inboxes: dict) -> None:
         """Every robot's control step (its Buzz ``step()``), and its packet onto the medium."""
         packets: dict[int, bytes] = {}
-        used = self.published
-        if not used:
-            refresh = None          # the script reads no sensor global
+        publishing = bool(self.published)       # no hook at all when the script reads no sensor global
         for r in self.robots:
             if not r.powered:
                 continue
-            if used:
-                def refresh(robot, devices=r.devices):
-                    publish.publish(robot.vm, devices, used)
-            packet = r.robot.control_step(() if r.deaf else inboxes.get(r.rid, ()), before_step=refresh)
+            packet = r.robot.control_step(() if r.deaf else inboxes.get(r.rid, ()),
+                                          before_step=r.publish_readings if publishing else None)
             self._note_error(r)
             if not r.robot.alive:
                 r.wheels.halt()        # a robot whose script stopped does not drive on

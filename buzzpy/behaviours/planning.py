@@ -274,7 +274,10 @@ def _evenly(start: float, stop: float, n: int) -> np.ndarray:
 def nearest_open(blocked: np.ndarray, cell: tuple[int, int], radius: int) -> tuple[int, int] | None:
     """The unblocked cell nearest ``cell`` within ``radius`` cells (itself if open), or None.
     A destination against a wall lies inside the inflated wall; this is where to go instead."""
-    return _nearest_where(~blocked, cell, radius)
+    x, y = cell
+    if not blocked[y, x]:
+        return cell
+    return _nearest_where(lambda window: ~blocked[window], blocked.shape, cell, radius)
 
 
 def nearest_reached(field: np.ndarray, cell: tuple[int, int], radius: int,
@@ -284,16 +287,16 @@ def nearest_reached(field: np.ndarray, cell: tuple[int, int], radius: int,
     x, y = cell
     if np.isfinite(field[y, x]):
         return cell
-    return _nearest_where(np.isfinite(field) & among, cell, radius)
+    return _nearest_where(lambda window: np.isfinite(field[window]) & among[window], field.shape, cell, radius)
 
 
-def _nearest_where(allowed: np.ndarray, cell: tuple[int, int], radius: int) -> tuple[int, int] | None:
+def _nearest_where(allowed, shape: tuple[int, int], cell: tuple[int, int], radius: int) -> tuple[int, int] | None:
+    """The cell nearest ``cell`` within ``radius`` cells where ``allowed(window)`` (a bool
+    array for a window of the grid: only the window is ever looked at) is True, or None."""
     x, y = cell
-    if allowed[y, x]:
-        return cell
-    rows, cols = allowed.shape
+    rows, cols = shape
     x0, y0 = max(x - radius, 0), max(y - radius, 0)
-    ys, xs = np.nonzero(allowed[y0:min(y + radius + 1, rows), x0:min(x + radius + 1, cols)])
+    ys, xs = np.nonzero(allowed((slice(y0, min(y + radius + 1, rows)), slice(x0, min(x + radius + 1, cols)))))
     if len(xs) == 0:
         return None
     k = int(np.argmin((xs + x0 - x) ** 2 + (ys + y0 - y) ** 2))
