@@ -296,7 +296,10 @@ class Explorer:
             if near_enough and self.sees(x, y, dest):
                 self.path = []
                 return 0.0, 0.0, True       # as close as it gets (the spot itself may be out of reach)
-            self._close_ahead(x, y, yaw, t)   # far away: stuck on this plan, so plan around the spot
+            if self.path:
+                # far away: stuck on this plan, so plan around the spot (with no plan there is
+                # no spot: a robot turning on the spot would close cells all round it)
+                self._close_ahead(x, y, yaw, t)
             self.path = []
             self._go_progress = (math.inf, t)
         if self.destination != dest or not self.path or t - self.planned_at > p.replan_s:

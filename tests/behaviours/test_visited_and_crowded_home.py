@@ -105,3 +105,26 @@ def test_a_track_that_starts_near_home_leads_there_when_the_map_shuts_home_in():
     _drive(ex, (2.6, 3.0), (5.0, 3.0))                            # its start spot, 1.6 m from home
     path = ex._plan(5.0, 3.0, (1.0, 3.0))
     assert path and abs(path[-1][0] - 2.6) < 0.2 and abs(path[-1][1] - 3.0) < 0.2
+
+
+def test_a_guide_with_no_way_closes_nothing_while_it_waits():
+    """Street map Paris_1 with 4 guides (seed 7): the finder, with no way home, turned on the
+    spot; every stall timeout closed the spot ahead of wherever it faced, and a dozen
+    closures all round shut it in for good. With no path there is no spot to plan around."""
+    ex = _walled_in()                                            # no way from the right half home
+    t, yaw = 0.0, 0.0
+    for _ in range(400):                                         # 40 s of asking, 4 stall timeouts
+        v, w, arrived = ex.go_to_step(5.0, 3.0, yaw, t, (1.0, 3.0), CLEAR)
+        assert (v, arrived) == (0.0, False)
+        t, yaw = t + 0.1, yaw + w * 0.1
+    assert ex.closed == []
+
+
+def test_a_guide_stuck_on_its_path_still_closes_the_spot():
+    ex = _walled_in()
+    ex.grid.logodds[:, int(3.0 / ex.grid.cell_m)] = -5           # the wall gone: a way home
+    t = 0.0
+    for _ in range(200):                                         # 20 s on a path without moving
+        ex.go_to_step(5.0, 3.0, 0.0, t, (1.0, 3.0), CLEAR)
+        t += 0.1
+    assert ex.closed
