@@ -170,6 +170,7 @@ def write_report(results_path: str, out_dir: str) -> str:
              f"{len(df)} runs: {int(df['success'].sum())} successes, "
              f"{int((df['status'] == 'failure').sum())} failures, {int((df['status'] == 'error').sum())} errors "
              "(crashed or over the wall-time limit; left out of every table below).", ""]
+    lines += _provenance_lines(df)
     figures = []
     if not table.empty:
         figures = [("success_vs_robots.png", "Egalitarian success against workers (paper Fig. 3 A-C)",
@@ -190,6 +191,21 @@ def write_report(results_path: str, out_dir: str) -> str:
     with open(path, "w") as f:
         f.write("\n".join(lines))
     return path
+
+
+def _provenance_lines(df: pd.DataFrame) -> list[str]:
+    """Which code made the runs: one line when it is one version, a warning when it is more
+    (a resumed file may mix them, and their averages then mix two behaviours)."""
+    codes = (df["code"] if "code" in df else pd.Series([None] * len(df))).fillna("unrecorded")
+    programs = (df["program"] if "program" in df else pd.Series([None] * len(df))).fillna("unrecorded")
+    made = pd.DataFrame({"code": codes.to_numpy(), "program": programs.to_numpy()}).value_counts()
+    if len(made) == 1:
+        (code, program), = made.index
+        return [f"All runs made by buzzpy sources {code}, mission program {program}.", ""]
+    lines = [f"**The runs were made by {len(made)} versions of the code or the mission**; tables below "
+             "average over them (\"unrecorded\": rows older than these fingerprints):", ""]
+    lines += [f"- sources {code}, mission {program}: {n} run{'s' * (n != 1)}" for (code, program), n in made.items()]
+    return lines + [""]
 
 
 def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:

@@ -72,7 +72,7 @@ class ResultStore:
         if not self._dirty:
             return
         pa, pq = _pyarrow()
-        table = pa.Table.from_pylist([_parquet_safe(r) for r in self.rows])
+        table = pa.Table.from_pylist(_same_columns([_parquet_safe(r) for r in self.rows]))
         folder = os.path.dirname(os.path.abspath(self.path))
         os.makedirs(folder, exist_ok=True)
         partial = self.path + ".partial"
@@ -85,3 +85,11 @@ class ResultStore:
 def _parquet_safe(row: dict) -> dict:
     """Parquet columns need one type each: nested dicts (per-target times, the point) become JSON text."""
     return {k: json.dumps(v, sort_keys=True) if isinstance(v, dict) else v for k, v in row.items()}
+
+
+def _same_columns(rows: list[dict]) -> list[dict]:
+    """Every row with every column any row has (None where it lacks one). pyarrow takes the
+    columns from the first row alone, and a file that resumes rows made by older code, which
+    lacked a newer column, would silently lose that column from every new row."""
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    return [{c: r.get(c) for c in columns} for r in rows]

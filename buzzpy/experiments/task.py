@@ -9,6 +9,7 @@ from __future__ import annotations
 import socket
 import traceback
 
+from buzzpy import provenance
 from buzzpy.bytecode.program import Program
 from buzzpy.sim.metrics import normalised_time
 
@@ -28,7 +29,13 @@ def point_columns(run) -> dict:
             "time_limit_s": float(s.get("time_limit_s", 0.0)), "point": dict(run.point)}
 
 
-def row_from_record(run, record: dict) -> dict:
+def made_by(program: Program | None) -> dict:
+    """The row's provenance: buzzpy's version, its sources' fingerprint, the mission's."""
+    return {**provenance.describe(),
+            "program": provenance.program_fingerprint(program.to_bo()) if program is not None else None}
+
+
+def row_from_record(run, record: dict, program: Program | None = None) -> dict:
     """A run record (``run_scenario``'s JSON) flattened to one results row."""
     m = record.get("metrics", {})
     outcome = record["outcome"]
@@ -51,16 +58,17 @@ def row_from_record(run, record: dict) -> dict:
             "workers_at_targets": [int(v) for v in m.get("workers_at_targets", [])],
             "bytes_sent": int(record["traffic"]["bytes_sent"]),
             "robot_errors": sum(1 for r in record["robots"] if r["error"]),
-            "wall_time_s": float(record["wall_time_s"]), "host": socket.gethostname()}
+            "wall_time_s": float(record["wall_time_s"]), "host": socket.gethostname(), **made_by(program)}
 
 
-def error_row(run, message: str) -> dict:
+def error_row(run, message: str, program: Program | None = None) -> dict:
     """The row of a run that could not finish: kept, so the sweep knows it was tried."""
     return {**point_columns(run), "status": "error", "reason": "error", "success": False, "error": message,
             "mission_time_s": None, "normalised_time": None, "first_detection_s": None, "explored_area": None,
             "explored_area_fine": None, "coverage_window_s": None, "coverage_increments": [], "mean_neighbour_distance_m": None,
             "mean_neighbour_count": None, "robot_cost": None, "target_done_s": {}, "workers_at_targets": [],
-            "bytes_sent": None, "robot_errors": None, "wall_time_s": None, "host": socket.gethostname()}
+            "bytes_sent": None, "robot_errors": None, "wall_time_s": None, "host": socket.gethostname(),
+            **made_by(program)}
 
 
 def run_task(run, program: Program, wall_limit_s: float | None = None) -> dict:
@@ -68,11 +76,11 @@ def run_task(run, program: Program, wall_limit_s: float | None = None) -> dict:
     from buzzpy.sim.runner import run_scenario
     try:
         record = run_scenario(run.build(), program, log=lambda *_: None, wall_limit_s=wall_limit_s)
-        return row_from_record(run, record)
+        return row_from_record(run, record, program)
     except Exception as err:  # noqa: BLE001 - a sweep records a broken run and goes on
         last = traceback.extract_tb(err.__traceback__)[-1] if err.__traceback__ else None
         where = f" (at {last.filename.rsplit('/', 1)[-1]}:{last.lineno})" if last else ""
-        return error_row(run, f"{type(err).__name__}: {err}{where}")
+        return error_row(run, f"{type(err).__name__}: {err}{where}", program)
 
 
 def _float_or_none(value) -> float | None:

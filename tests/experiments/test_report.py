@@ -86,3 +86,23 @@ def test_report_writes_the_plots_and_the_tables(results, tmp_path):
         assert f"]({png})" in text
     assert "| hierarchical | maze | 60 | 4 | 10 | 3 |" in text
     assert "KilledWorker" in text and "Tukey" in text
+
+
+def test_the_report_warns_when_the_runs_mix_code_versions(tmp_path):
+    def report_of(rows):
+        path = str(tmp_path / "mix.parquet")
+        if os.path.exists(path):
+            os.remove(path)
+        store = ResultStore(path, flush_every_s=0)
+        for r in rows:
+            store.add(r)
+        store.flush()
+        with open(write_report(path, str(tmp_path / "out"))) as f:
+            return f.read()
+
+    same = [{**row(i, "hierarchical", "urban", 30, 2, 10, True, 300), "code": "c1", "program": "p1"} for i in range(2)]
+    assert "All runs made by buzzpy sources c1, mission program p1." in report_of(same)
+    mixed = same + [row(7, "hierarchical", "urban", 30, 2, 10, True, 300)]       # an older row
+    text = report_of(mixed)
+    assert "made by 2 versions" in text
+    assert "- sources c1, mission p1: 2 runs" in text and "- sources unrecorded, mission unrecorded: 1 run" in text
