@@ -32,6 +32,9 @@ from buzzpy.vm.values import Table
 
 WORKER_DEVICES = ("proximity", "ultrasound", "radiation", "beacon", "compass", "odometry")
 # A script that names any of these is a mission script: its hosts give it an agent.
+DETOUR_AFTER_S = 2.0    # a follower no nearer the crumb it chases for this long ...
+DETOUR_S = 5.0          # ... goes round the obstacle for this long (as seek_neighbor does)
+
 MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow", "retrace",
                    "target_estimate")
 GUIDE_DEVICES = WORKER_DEVICES + ("positioning", "lidar")
@@ -96,6 +99,7 @@ class MissionAgent:
             ref_m=0.25, ahead_m=0.3, leave_clear_m=0.45, speed_mps=0.4, yield_m=0.0))
         self.trail = TrailFollower()          # following a parent along its way (chains)
         self.approach: list | None = None      # [best distance, when, bug mode until]
+        self.detour_until = -math.inf           # following: going round what stands between it and the trail
         self.forgotten = False                 # between rounds: the last source's readings are ignored
         self.best_reading: tuple[float, float, float] | None = None   # (intensity, x, y)
         self.ranges_to_source: list[tuple[float, float, float]] = []  # (x, y, distance)
@@ -246,8 +250,31 @@ class MissionAgent:
         if distance <= stop:
             self._make_way(vm)    # close enough: wait, out of the parent's way
         else:
-            self._drive(*self.trail.step(distance, self._ranges(), stop, azimuth, speed))
+            self._drive(*self._along_trail(distance, azimuth, stop, speed))
         return f32(distance * 100.0)
+
+    def _along_trail(self, distance: float, azimuth: float, stop: float, speed: float | None) -> tuple[float, float]:
+        """The trail's command; but when the crumb it chases has come no nearer for
+        ``DETOUR_AFTER_S``, go round what is in the way, bug-style toward that crumb, for
+        ``DETOUR_S``. Parents are heard through walls, so a chain's first crumbs may lie
+        beyond a building: on the street map Boston_0 with 10 guides, the first worker
+        of the chain drove into the building between it and its leader and pressed there,
+        and the chain never left."""
+        trail, bug = self.trail, self.follower
+        now, dt = self.devices.clock.now(), self.devices.clock.dt_s
+        crumb = trail.chased()
+        if now < self.detour_until and crumb is not None:
+            yaw = self.devices.compass.heading()
+            bug.wanted = wrap(yaw + crumb[1])
+            return bug.step(self._ranges(), yaw, dt)
+        if self.detour_until > -math.inf:
+            self.detour_until = -math.inf
+            trail.restart_progress()
+        command = trail.step(distance, self._ranges(), stop, azimuth, speed)
+        if trail.stalled_steps * dt >= DETOUR_AFTER_S:
+            self.detour_until = now + DETOUR_S
+            bug.state = FORWARD
+        return command
 
     def _retrace(self, vm, args):
         """Out of the parent's hearing: drive along its trail, at up to ``speed_mps`` if given

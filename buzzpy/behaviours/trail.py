@@ -110,6 +110,21 @@ class TrailFollower:
         top = p.speed_mps if speed_mps is None else speed_mps
         return toward(max(crumb_distance, stop_m + 0.5), crumb_bearing, r, stop_m, speed_mps=top * max(scale, 0.2))
 
+    def chased(self) -> tuple[float, float] | None:
+        """(distance, bearing) from the robot of the crumb it is heading for, None with none."""
+        if not self.crumbs:
+            return None
+        return self.odometry.to_local(*self.crumbs[0])
+
+    @property
+    def stalled_steps(self) -> int:
+        """Steps since the robot last got nearer the crumb it chases."""
+        return self._since
+
+    def restart_progress(self) -> None:
+        """Judge progress afresh (the robot went round something, not along the trail)."""
+        self._best, self._since, self._backoff = math.inf, 0, 0
+
     def retrace(self, r: Ranges, speed_mps: float | None = None) -> tuple[tuple[float, float], float] | None:
         """((forward, turn), distance left) along the trail to where the parent was last heard,
         or None at the trail's end: a follower held up while the chain moved on out of its
