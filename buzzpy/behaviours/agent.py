@@ -32,8 +32,8 @@ from buzzpy.vm.values import Table
 
 WORKER_DEVICES = ("proximity", "ultrasound", "radiation", "beacon", "compass", "odometry")
 # A script that names any of these is a mission script: its hosts give it an agent.
-DETOUR_AFTER_S = 2.0    # a follower no nearer the crumb it chases for this long ...
-DETOUR_S = 5.0          # ... goes round the obstacle for this long (as seek_neighbor does)
+DETOUR_AFTER_ROUNDS = 2   # a follower that backed off this often without passing a crumb ...
+DETOUR_S = 5.0            # ... goes round the obstacle for this long (as seek_neighbor does)
 
 MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow", "retrace",
                    "target_estimate")
@@ -254,12 +254,14 @@ class MissionAgent:
         return f32(distance * 100.0)
 
     def _along_trail(self, distance: float, azimuth: float, stop: float, speed: float | None) -> tuple[float, float]:
-        """The trail's command; but when the crumb it chases has come no nearer for
-        ``DETOUR_AFTER_S``, go round what is in the way, bug-style toward that crumb, for
-        ``DETOUR_S``. Parents are heard through walls, so a chain's first crumbs may lie
-        beyond a building: on the street map Boston_0 with 10 guides, the first worker
-        of the chain drove into the building between it and its leader and pressed there,
-        and the chain never left."""
+        """The trail's command; but when backing off has not got the robot past the crumb
+        it chases ``DETOUR_AFTER_ROUNDS`` times (6 s pinned), go round what is in the way,
+        bug-style toward that crumb, for ``DETOUR_S``. Parents are heard through walls, so
+        a chain's first crumbs may lie beyond a building: on the street map Boston_0 with
+        10 guides, the first worker of the chain drove into the building between it and
+        its leader and pressed there, and the chain never left. (Going round after 2 s
+        without getting nearer made every chain in the acceptance sweep slower: short
+        stalls behind another robot are common and pass by themselves.)"""
         trail, bug = self.trail, self.follower
         now, dt = self.devices.clock.now(), self.devices.clock.dt_s
         crumb = trail.chased()
@@ -271,7 +273,7 @@ class MissionAgent:
             self.detour_until = -math.inf
             trail.restart_progress()
         command = trail.step(distance, self._ranges(), stop, azimuth, speed)
-        if trail.stalled_steps * dt >= DETOUR_AFTER_S:
+        if trail.stuck_rounds >= DETOUR_AFTER_ROUNDS:
             self.detour_until = now + DETOUR_S
             bug.state = FORWARD
         return command

@@ -61,6 +61,7 @@ class TrailFollower:
     _since: int = 0                # steps since it last got nearer
     _backoff: int = 0              # steps left reversing
     _turn: float = 0.8             # the backing turn; alternates, so two stuck robots part
+    stuck_rounds: int = 0          # backings-off since the robot last passed a crumb
 
     def observe(self, parent: int, distance_m: float, bearing: float) -> None:
         """Where the parent is now (range and bearing): a crumb if it has moved on."""
@@ -88,7 +89,7 @@ class TrailFollower:
             d0 = math.dist((o.x, o.y), self.crumbs[0])
             if d0 < p.reached_m or math.dist((o.x, o.y), self.crumbs[1]) < d0 - 0.05:
                 self.crumbs.popleft()
-                self._best, self._since = math.inf, 0
+                self._best, self._since, self.stuck_rounds = math.inf, 0, 0
             else:
                 break
         cx, cy = self.crumbs[-1] if len(self.crumbs) == 1 else self.crumbs[0]
@@ -104,6 +105,7 @@ class TrailFollower:
                 self._best, self._since = math.inf, 0
                 self._backoff = p.backoff_steps
                 self._turn = -self._turn
+                self.stuck_rounds += 1
                 return -0.1, self._turn
         # slow down as the parent gets near, whatever crumb is being chased
         scale = min(1.0, (distance_m - stop_m) / 0.5)
@@ -116,14 +118,9 @@ class TrailFollower:
             return None
         return self.odometry.to_local(*self.crumbs[0])
 
-    @property
-    def stalled_steps(self) -> int:
-        """Steps since the robot last got nearer the crumb it chases."""
-        return self._since
-
     def restart_progress(self) -> None:
         """Judge progress afresh (the robot went round something, not along the trail)."""
-        self._best, self._since, self._backoff = math.inf, 0, 0
+        self._best, self._since, self._backoff, self.stuck_rounds = math.inf, 0, 0, 0
 
     def retrace(self, r: Ranges, speed_mps: float | None = None) -> tuple[tuple[float, float], float] | None:
         """((forward, turn), distance left) along the trail to where the parent was last heard,

@@ -101,9 +101,9 @@ def test_out_of_its_parents_hearing_a_follower_retraces_the_trail_to_its_end():
 def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
     """Parents are heard through walls, so a chain's first crumb may lie beyond a building
     (Boston_0 with 10 guides: the chain's first worker pressed against it, and the chain
-    never left). After 2 s no nearer, the follower steers bug-style toward the crumb for
-    5 s, then follows the trail again, judging its progress afresh."""
-    from buzzpy.behaviours.agent import DETOUR_AFTER_S, DETOUR_S, MissionAgent, MissionConfig
+    never left). Backed off twice without passing a crumb, the follower steers bug-style
+    toward the crumb for 5 s, then follows the trail again, judging its progress afresh."""
+    from buzzpy.behaviours.agent import DETOUR_AFTER_ROUNDS, DETOUR_S, MissionAgent, MissionConfig
     from buzzpy.behaviours.sgba import wrap
     from tests.unit.test_host_contract import worker_devices   # a wall 0.1 m ahead on its proximity ring
 
@@ -111,14 +111,15 @@ def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
     agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
     agent.trail.observe(7, 2.0, 0.4)           # the parent, 2 m away beyond the wall
     clock, started = devices.clock, None
-    while clock.t < DETOUR_AFTER_S + 1.0:      # pinned: the robot does not move
+    pinned_s = DETOUR_AFTER_ROUNDS * (agent.trail.params.stuck_steps + 1 + agent.trail.params.backoff_steps) * clock.dt_s
+    while clock.t < pinned_s + 1.0:            # pinned: the robot does not move
         agent._along_trail(2.0, 0.4, 0.7, None)
         if started is None and agent.detour_until > clock.t:
             started = clock.t
         clock.t += clock.dt_s
-    assert started is not None and started <= DETOUR_AFTER_S + 0.2
+    assert started is not None and pinned_s - 1.5 <= started <= pinned_s + 0.2
     _, crumb_bearing = agent.trail.chased()
     assert math.isclose(agent.follower.wanted, wrap(devices.compass.yaw + crumb_bearing))
     clock.t = started + DETOUR_S + 0.05         # the detour is over: the trail again, from scratch
     agent._along_trail(2.0, 0.4, 0.7, None)
-    assert agent.detour_until == -math.inf and agent.trail.stalled_steps <= 1
+    assert agent.detour_until == -math.inf and agent.trail.stuck_rounds == 0
