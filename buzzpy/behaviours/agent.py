@@ -33,7 +33,9 @@ from buzzpy.vm.values import Table
 WORKER_DEVICES = ("proximity", "ultrasound", "radiation", "beacon", "compass", "odometry")
 # A script that names any of these is a mission script: its hosts give it an agent.
 DETOUR_AFTER_ROUNDS = 2   # a follower that backed off this often without passing a crumb ...
-DETOUR_S = 5.0            # ... goes round the obstacle for this long (as seek_neighbor does)
+DETOUR_S = 5.0            # ... goes round the obstacle for this long (as seek_neighbor does),
+ROBOT_IN_THE_WAY_M = 0.4  # unless a robot this near (centre to centre) is what holds it up,
+DETOUR_PARENT_M = 1.5     # or its parent is this near (a chain closing up, not one left behind)
 
 MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow", "retrace",
                    "target_estimate")
@@ -250,18 +252,20 @@ class MissionAgent:
         if distance <= stop:
             self._make_way(vm)    # close enough: wait, out of the parent's way
         else:
-            self._drive(*self._along_trail(distance, azimuth, stop, speed))
+            self._drive(*self._along_trail(vm, distance, azimuth, stop, speed))
         return f32(distance * 100.0)
 
-    def _along_trail(self, distance: float, azimuth: float, stop: float, speed: float | None) -> tuple[float, float]:
+    def _along_trail(self, vm, distance: float, azimuth: float, stop: float, speed: float | None) -> tuple[float, float]:
         """The trail's command; but when backing off has not got the robot past the crumb
         it chases ``DETOUR_AFTER_ROUNDS`` times (6 s pinned), go round what is in the way,
         bug-style toward that crumb, for ``DETOUR_S``. Parents are heard through walls, so
         a chain's first crumbs may lie beyond a building: on the street map Boston_0 with
         10 guides, the first worker of the chain drove into the building between it and
-        its leader and pressed there, and the chain never left. (Going round after 2 s
-        without getting nearer made every chain in the acceptance sweep slower: short
-        stalls behind another robot are common and pass by themselves.)"""
+        its leader and pressed there, and the chain never left. Only a follower falling
+        behind goes round, and only a wall: held up by another robot, or near its parent
+        (a chain closing up at the target), it waits. (Going round after 2 s without
+        getting nearer, or also near the parent, made the acceptance sweep's chains 3 to
+        5 % slower: stalls behind robots are common and pass by themselves.)"""
         trail, bug = self.trail, self.follower
         now, dt = self.devices.clock.now(), self.devices.clock.dt_s
         crumb = trail.chased()
@@ -273,10 +277,19 @@ class MissionAgent:
             self.detour_until = -math.inf
             trail.restart_progress()
         command = trail.step(distance, self._ranges(), stop, azimuth, speed)
-        if trail.stuck_rounds >= DETOUR_AFTER_ROUNDS:
+        if (trail.stuck_rounds >= DETOUR_AFTER_ROUNDS and crumb is not None and distance > DETOUR_PARENT_M
+                and not self._robot_toward(vm, crumb[1])):
             self.detour_until = now + DETOUR_S
             bug.state = FORWARD
         return command
+
+    def _robot_toward(self, vm, bearing: float) -> bool:
+        """A neighbour close by in about that direction (robot frame)."""
+        poses = neighbour_poses(vm)
+        if poses is None:
+            return False
+        return any(isinstance(e, Table) and e.d["distance"] / 100.0 < ROBOT_IN_THE_WAY_M
+                   and abs(wrap(e.d["azimuth"] - bearing)) < math.pi / 3 for e in poses.d.values())
 
     def _retrace(self, vm, args):
         """Out of the parent's hearing: drive along its trail, at up to ``speed_mps`` if given

@@ -105,15 +105,17 @@ def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
     toward the crumb for 5 s, then follows the trail again, judging its progress afresh."""
     from buzzpy.behaviours.agent import DETOUR_AFTER_ROUNDS, DETOUR_S, MissionAgent, MissionConfig
     from buzzpy.behaviours.sgba import wrap
+    from buzzpy.vm.api import VM
     from tests.unit.test_host_contract import worker_devices   # a wall 0.1 m ahead on its proximity ring
 
     devices = worker_devices()
     agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
+    vm = VM()                                  # no neighbour in the way: what holds it is a wall
     agent.trail.observe(7, 2.0, 0.4)           # the parent, 2 m away beyond the wall
     clock, started = devices.clock, None
     pinned_s = DETOUR_AFTER_ROUNDS * (agent.trail.params.stuck_steps + 1 + agent.trail.params.backoff_steps) * clock.dt_s
     while clock.t < pinned_s + 1.0:            # pinned: the robot does not move
-        agent._along_trail(2.0, 0.4, 0.7, None)
+        agent._along_trail(vm, 2.0, 0.4, 0.7, None)
         if started is None and agent.detour_until > clock.t:
             started = clock.t
         clock.t += clock.dt_s
@@ -121,5 +123,27 @@ def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
     _, crumb_bearing = agent.trail.chased()
     assert math.isclose(agent.follower.wanted, wrap(devices.compass.yaw + crumb_bearing))
     clock.t = started + DETOUR_S + 0.05         # the detour is over: the trail again, from scratch
-    agent._along_trail(2.0, 0.4, 0.7, None)
+    agent._along_trail(vm, 2.0, 0.4, 0.7, None)
     assert agent.detour_until == -math.inf and agent.trail.stuck_rounds == 0
+
+
+def test_a_follower_held_up_by_a_robot_waits_instead_of_going_round():
+    """A chain closing up at the target: the robot ahead is what holds the follower, and
+    it will move on; going round it only sent followers astray."""
+    from buzzpy.behaviours.agent import MissionAgent, MissionConfig
+    from buzzpy.stdlib import neighborslib
+    from buzzpy.vm.api import VM
+    from tests.unit.test_host_contract import worker_devices
+
+    devices = worker_devices()
+    agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
+    vm = VM()
+    neighborslib.install(vm)
+    neighborslib.set_neighbors(vm, {5: (25.0, 0.3, 0.0)})  # a robot 25 cm away, toward the crumb
+    agent.trail.observe(7, 2.0, 0.4)
+    clock = devices.clock
+    while clock.t < 20.0:
+        agent._along_trail(vm, 2.0, 0.4, 0.7, None)
+        assert agent.detour_until == -math.inf
+        clock.t += clock.dt_s
+    assert agent.trail.stuck_rounds >= 2       # pinned all along, and it waited
