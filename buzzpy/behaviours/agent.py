@@ -32,7 +32,7 @@ from buzzpy.vm.values import Table
 
 WORKER_DEVICES = ("proximity", "ultrasound", "radiation", "beacon", "compass", "odometry")
 # A script that names any of these is a mission script: its hosts give it an agent.
-DETOUR_AFTER_ROUNDS = 2   # a follower that backed off this often without passing a crumb ...
+DETOUR_AFTER_ROUNDS = 4   # a follower that backed off this often without passing a crumb ...
 DETOUR_S = 5.0            # ... goes round the obstacle for this long (as seek_neighbor does),
 ROBOT_IN_THE_WAY_M = 0.4  # unless a robot this near (centre to centre) is what holds it up,
 DETOUR_PARENT_M = 1.5     # or its parent is this near (a chain closing up, not one left behind)
@@ -257,7 +257,7 @@ class MissionAgent:
 
     def _along_trail(self, vm, distance: float, azimuth: float, stop: float, speed: float | None) -> tuple[float, float]:
         """The trail's command; but when backing off has not got the robot past the crumb
-        it chases ``DETOUR_AFTER_ROUNDS`` times (6 s pinned), go round what is in the way,
+        it chases ``DETOUR_AFTER_ROUNDS`` times (about 16 s pinned), go round what is in the way,
         bug-style toward that crumb, for ``DETOUR_S``. Parents are heard through walls, so
         a chain's first crumbs may lie beyond a building: on the street map Boston_0 with
         10 guides, the first worker of the chain drove into the building between it and
@@ -265,7 +265,9 @@ class MissionAgent:
         behind goes round, and only a wall: held up by another robot, or near its parent
         (a chain closing up at the target), it waits. (Going round after 2 s without
         getting nearer, or also near the parent, made the acceptance sweep's chains 3 to
-        5 % slower: stalls behind robots are common and pass by themselves.)"""
+        5 % slower: stalls behind robots are common and pass by themselves; after two
+        backings-off, mazes were 6 % slower, their followers pinned at wall ends only
+        briefly.)"""
         trail, bug = self.trail, self.follower
         now, dt = self.devices.clock.now(), self.devices.clock.dt_s
         crumb = trail.chased()
