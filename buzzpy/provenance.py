@@ -14,6 +14,7 @@ import os
 from functools import lru_cache
 
 import buzzpy
+from buzzpy.bytecode.program import Program
 
 FINGERPRINT_CHARS = 12
 # the parts whose code decides a simulated run's result (the hardware layer does not)
@@ -64,7 +65,8 @@ def _package_folder(name: str) -> str | None:
     return locations[0] if locations else None
 
 
-def describe() -> dict[str, str]:
-    """The columns a results row carries about the code that made it (the program's is added
-    where the program is known)."""
-    return {"buzzpy_version": buzzpy.__version__, "code": code_fingerprint()}
+def describe(program: Program | None = None) -> dict[str, str | None]:
+    """The columns a results row carries about the code that made it: the version, the
+    sources' fingerprint and the mission's (None when the program is not known)."""
+    return {"buzzpy_version": buzzpy.__version__, "code": code_fingerprint(),
+            "program": program_fingerprint(program.to_bo()) if program is not None else None}

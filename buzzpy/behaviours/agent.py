@@ -33,7 +33,7 @@ from buzzpy.vm.values import Table
 WORKER_DEVICES = ("proximity", "ultrasound", "radiation", "beacon", "compass", "odometry")
 # A script that names any of these is a mission script: its hosts give it an agent.
 DETOUR_AFTER_ROUNDS = 4   # a follower that backed off this often without passing a crumb ...
-DETOUR_S = 5.0            # ... goes round the obstacle for this long (as seek_neighbor does),
+DETOUR_S = 5.0            # ... goes round the obstacle for this long (seek_neighbor too),
 ROBOT_IN_THE_WAY_M = 0.4  # unless a robot this near (centre to centre) is what holds it up,
 DETOUR_PARENT_M = 1.5     # or its parent is this near (a chain closing up, not one left behind)
 
@@ -179,12 +179,15 @@ class MissionAgent:
             return None
         return entry.d["distance"] / 100.0, entry.d["azimuth"]
 
+    def _around(self, vm) -> list[tuple[float, float]]:
+        """Every neighbour heard this step as (distance m, azimuth rad)."""
+        poses = neighbour_poses(vm)
+        return [(e.d["distance"] / 100.0, e.d["azimuth"]) for e in poses.d.values()
+                if isinstance(e, Table)] if poses is not None else []
+
     def _make_way(self, vm) -> None:
         """Stay put, but edge away from a neighbour that comes too close (give way)."""
-        poses = neighbour_poses(vm)
-        around = [(e.d["distance"] / 100.0, e.d["azimuth"]) for e in poses.d.values()
-                  if isinstance(e, Table)] if poses is not None else []
-        self._drive(*give_way(around, self._near(), self.config.give_way))
+        self._drive(*give_way(self._around(vm), self._near(), self.config.give_way))
 
     def _sighted(self, vm, args):
         """(rid, stop m, distance m, azimuth) of the neighbour named by (rid, stop_cm),
@@ -218,10 +221,7 @@ class MissionAgent:
         if distance <= stop:
             self._drive(0.0, 0.0)
             return f32(distance * 100.0)
-        yaw = self.devices.compass.heading()
-        bug = self.follower
-        bug.wanted = wrap(yaw + azimuth)
-        # head straight for it; only after 2 s without getting closer go round obstacles (5 s)
+        # head straight for it; only after 2 s without getting closer go round obstacles
         now = self.devices.clock.now()
         if self.approach is None:
             self.approach = [distance, now, -1.0]
@@ -229,10 +229,10 @@ class MissionAgent:
         if distance < best - 0.05:
             self.approach = [distance, now, bug_until]
         elif now - since > 2.0 and now > bug_until:
-            self.approach = [distance, now, now + 5.0]
-            bug.state = FORWARD
+            self.approach = [distance, now, now + DETOUR_S]
+            self.follower.state = FORWARD
         if now < self.approach[2]:
-            v, w = bug.step(self._ranges(), yaw, self.devices.clock.dt_s)
+            v, w = self._steer_round(azimuth)
             v *= min(1.0, (distance - stop) / 0.5 + 0.3)
         else:
             v, w = toward(distance, azimuth, self._ranges(), stop)
@@ -268,13 +268,13 @@ class MissionAgent:
         5 % slower: stalls behind robots are common and pass by themselves; after two
         backings-off, mazes were 6 % slower, their followers pinned at wall ends only
         briefly.)"""
-        trail, bug = self.trail, self.follower
-        now, dt = self.devices.clock.now(), self.devices.clock.dt_s
-        crumb = trail.chased()
-        if now < self.detour_until and crumb is not None:
-            yaw = self.devices.compass.heading()
-            bug.wanted = wrap(yaw + crumb[1])
-            return bug.step(self._ranges(), yaw, dt)
+        trail, now = self.trail, self.devices.clock.now()
+        detouring = now < self.detour_until
+        # where the crumb lies before the trail's step; only looked up when it can matter (a
+        # step adds at most one backing-off)
+        crumb = trail.chased() if detouring or trail.stuck_rounds >= DETOUR_AFTER_ROUNDS - 1 else None
+        if detouring and crumb is not None:
+            return self._steer_round(crumb[1])
         if self.detour_until > -math.inf:
             self.detour_until = -math.inf
             trail.restart_progress()
@@ -282,16 +282,19 @@ class MissionAgent:
         if (trail.stuck_rounds >= DETOUR_AFTER_ROUNDS and crumb is not None and distance > DETOUR_PARENT_M
                 and not self._robot_toward(vm, crumb[1])):
             self.detour_until = now + DETOUR_S
-            bug.state = FORWARD
+            self.follower.state = FORWARD
         return command
+
+    def _steer_round(self, bearing: float) -> tuple[float, float]:
+        """Bug-style steering (SGBA's wall following) toward ``bearing`` in the robot's frame."""
+        yaw = self.devices.compass.heading()
+        self.follower.wanted = wrap(yaw + bearing)
+        return self.follower.step(self._ranges(), yaw, self.devices.clock.dt_s)
 
     def _robot_toward(self, vm, bearing: float) -> bool:
         """A neighbour close by in about that direction (robot frame)."""
-        poses = neighbour_poses(vm)
-        if poses is None:
-            return False
-        return any(isinstance(e, Table) and e.d["distance"] / 100.0 < ROBOT_IN_THE_WAY_M
-                   and abs(wrap(e.d["azimuth"] - bearing)) < math.pi / 3 for e in poses.d.values())
+        return any(d < ROBOT_IN_THE_WAY_M and abs(wrap(azimuth - bearing)) < math.pi / 3
+                   for d, azimuth in self._around(vm))
 
     def _retrace(self, vm, args):
         """Out of the parent's hearing: drive along its trail, at up to ``speed_mps`` if given

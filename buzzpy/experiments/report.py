@@ -196,9 +196,8 @@ def write_report(results_path: str, out_dir: str) -> str:
 def _provenance_lines(df: pd.DataFrame) -> list[str]:
     """Which code made the runs: one line when it is one version, a warning when it is more
     (a resumed file may mix them, and their averages then mix two behaviours)."""
-    codes = (df["code"] if "code" in df else pd.Series([None] * len(df))).fillna("unrecorded")
-    programs = (df["program"] if "program" in df else pd.Series([None] * len(df))).fillna("unrecorded")
-    made = pd.DataFrame({"code": codes.to_numpy(), "program": programs.to_numpy()}).value_counts()
+    made = pd.DataFrame({c: df[c].to_numpy() if c in df else [None] * len(df)
+                         for c in ("code", "program")}).fillna("unrecorded").value_counts()
     if len(made) == 1:
         (code, program), = made.index
         return [f"All runs made by buzzpy sources {code}, mission program {program}.", ""]

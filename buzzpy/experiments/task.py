@@ -29,12 +29,6 @@ def point_columns(run) -> dict:
             "time_limit_s": float(s.get("time_limit_s", 0.0)), "point": dict(run.point)}
 
 
-def made_by(program: Program | None) -> dict:
-    """The row's provenance: buzzpy's version, its sources' fingerprint, the mission's."""
-    return {**provenance.describe(),
-            "program": provenance.program_fingerprint(program.to_bo()) if program is not None else None}
-
-
 def row_from_record(run, record: dict, program: Program | None = None) -> dict:
     """A run record (``run_scenario``'s JSON) flattened to one results row."""
     m = record.get("metrics", {})
@@ -58,7 +52,8 @@ def row_from_record(run, record: dict, program: Program | None = None) -> dict:
             "workers_at_targets": [int(v) for v in m.get("workers_at_targets", [])],
             "bytes_sent": int(record["traffic"]["bytes_sent"]),
             "robot_errors": sum(1 for r in record["robots"] if r["error"]),
-            "wall_time_s": float(record["wall_time_s"]), "host": socket.gethostname(), **made_by(program)}
+            "wall_time_s": float(record["wall_time_s"]), "host": socket.gethostname(),
+            **provenance.describe(program)}
 
 
 def error_row(run, message: str, program: Program | None = None) -> dict:
@@ -68,7 +63,7 @@ def error_row(run, message: str, program: Program | None = None) -> dict:
             "explored_area_fine": None, "coverage_window_s": None, "coverage_increments": [], "mean_neighbour_distance_m": None,
             "mean_neighbour_count": None, "robot_cost": None, "target_done_s": {}, "workers_at_targets": [],
             "bytes_sent": None, "robot_errors": None, "wall_time_s": None, "host": socket.gethostname(),
-            **made_by(program)}
+            **provenance.describe(program)}
 
 
 def run_task(run, program: Program, wall_limit_s: float | None = None) -> dict:
