@@ -33,8 +33,7 @@ from buzzpy.vm.values import Table
 WORKER_DEVICES = ("proximity", "ultrasound", "radiation", "beacon", "compass", "odometry")
 # A script that names any of these is a mission script: its hosts give it an agent.
 DETOUR_AFTER_ROUNDS = 4   # a follower that backed off this often without passing a crumb ...
-DETOUR_S = 5.0            # ... goes round the obstacle for at least this long (seek_neighbor too),
-DETOUR_MAX_S = 20.0       # and on, at most this long, while the crumb is still out of sight;
+DETOUR_S = 5.0            # ... goes round the obstacle for this long (seek_neighbor too),
 ROBOT_IN_THE_WAY_M = 0.4  # unless a robot this near (centre to centre) is what holds it up,
 DETOUR_PARENT_M = 1.5     # or its parent is this near (a chain closing up, not one left behind)
 
@@ -102,7 +101,7 @@ class MissionAgent:
             ref_m=0.25, ahead_m=0.3, leave_clear_m=0.45, speed_mps=0.4, yield_m=0.0))
         self.trail = TrailFollower()          # following a parent along its way (chains)
         self.approach: list | None = None      # [best distance, when, bug mode until]
-        self.detour_from = -math.inf            # following: going round what stands between it and the trail
+        self.detour_until = -math.inf           # following: going round what stands between it and the trail
         self.forgotten = False                 # between rounds: the last source's readings are ignored
         self.best_reading: tuple[float, float, float] | None = None   # (intensity, x, y)
         self.ranges_to_source: list[tuple[float, float, float]] = []  # (x, y, distance)
@@ -270,34 +269,21 @@ class MissionAgent:
         backings-off, mazes were 6 % slower, their followers pinned at wall ends only
         briefly.)"""
         trail, now = self.trail, self.devices.clock.now()
-        detouring = self.detour_from > -math.inf
+        detouring = now < self.detour_until
         # where the crumb lies before the trail's step; only looked up when it can matter (a
         # step adds at most one backing-off)
         crumb = trail.chased() if detouring or trail.stuck_rounds >= DETOUR_AFTER_ROUNDS - 1 else None
-        if detouring and crumb is not None and self._still_round(now, crumb):
+        if detouring and crumb is not None:
             return self._steer_round(crumb[1])
-        if detouring:
-            self.detour_from = -math.inf
+        if self.detour_until > -math.inf:
+            self.detour_until = -math.inf
             trail.restart_progress()
         command = trail.step(distance, self._ranges(), stop, azimuth, speed)
         if (trail.stuck_rounds >= DETOUR_AFTER_ROUNDS and crumb is not None and distance > DETOUR_PARENT_M
                 and not self._robot_toward(vm, crumb[1])):
-            self.detour_from = now
+            self.detour_until = now + DETOUR_S
             self.follower.state = FORWARD
         return command
-
-    def _still_round(self, now: float, crumb: tuple[float, float]) -> bool:
-        """A detour lasts ``DETOUR_S``, then goes on while the crumb is neither reached nor in
-        sight, up to ``DETOUR_MAX_S``. (A fixed 5 s was too short where the way round is
-        long: in a MovingAI maze, a follower that had cut a wall end sat under the thin wall,
-        its crumbs half a metre away beyond it, and its detours, half of them the wrong way,
-        ended before it rounded the wall's end.)"""
-        went = now - self.detour_from
-        if went < DETOUR_S:
-            return True
-        distance, bearing = crumb
-        return (went < DETOUR_MAX_S and distance > self.trail.params.reached_m
-                and not self.trail.sees(distance, bearing, self._ranges()))
 
     def _steer_round(self, bearing: float) -> tuple[float, float]:
         """Bug-style steering (SGBA's wall following) toward ``bearing`` in the robot's frame."""

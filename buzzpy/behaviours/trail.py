@@ -134,22 +134,6 @@ class TrailFollower:
         return self.step(left, r, 0.0, math.pi, speed_mps), left
 
     @staticmethod
-    def sees(distance_m: float, bearing: float, r: Ranges) -> bool:
-        """Nothing nearer than a point at (``distance_m``, ``bearing``) in the range sector
-        nearest its bearing; points behind the robot (beyond 100 degrees, where only the
-        short infrared looks) count as unseen."""
-        angle = abs(bearing)
-        if angle > math.radians(100):
-            return False
-        if angle < math.radians(22.5):
-            seen = r.front
-        elif angle < math.radians(67.5):
-            seen = r.front_left if bearing > 0 else r.front_right
-        else:
-            seen = r.left if bearing > 0 else r.right
-        return seen > distance_m - 0.1
-
-    @staticmethod
     def _in_clear_view(distance_m: float, bearing: float, r: Ranges) -> bool:
         """The parent is close, nearly straight ahead, and the range sensors see nothing nearer."""
         if distance_m > 2.0 or abs(bearing) > math.radians(25):

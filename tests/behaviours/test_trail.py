@@ -98,72 +98,33 @@ def test_out_of_its_parents_hearing_a_follower_retraces_the_trail_to_its_end():
     assert TrailFollower().retrace(OPEN) is None                                  # no trail: nowhere to go
 
 
-def _pinned_follower():
-    """A worker pinned by a wall 0.1 m ahead (and 0.1 m ahead-left, where its crumb lies),
-    its parent 2 m away beyond the wall, run until a detour starts; (agent, devices, when)."""
-    from buzzpy.behaviours.agent import DETOUR_AFTER_ROUNDS, MissionAgent, MissionConfig
+def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
+    """Parents are heard through walls, so a chain's first crumb may lie beyond a building
+    (Boston_0 with 10 guides: the chain's first worker pressed against it, and the chain
+    never left). Backed off twice without passing a crumb, the follower steers bug-style
+    toward the crumb for 5 s, then follows the trail again, judging its progress afresh."""
+    from buzzpy.behaviours.agent import DETOUR_AFTER_ROUNDS, DETOUR_S, MissionAgent, MissionConfig
+    from buzzpy.behaviours.sgba import wrap
     from buzzpy.vm.api import VM
     from tests.unit.test_host_contract import worker_devices   # a wall 0.1 m ahead on its proximity ring
 
     devices = worker_devices()
-    devices.proximity.readings[1] = 0.1        # the wall hides the crumb (bearing 0.4 rad: ahead-left)
     agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
     vm = VM()                                  # no neighbour in the way: what holds it is a wall
-    agent.trail.observe(7, 2.0, 0.4)
+    agent.trail.observe(7, 2.0, 0.4)           # the parent, 2 m away beyond the wall
     clock, started = devices.clock, None
     pinned_s = DETOUR_AFTER_ROUNDS * (agent.trail.params.stuck_steps + 1 + agent.trail.params.backoff_steps) * clock.dt_s
-    while started is None and clock.t < pinned_s + 1.0:   # pinned: the robot does not move
+    while clock.t < pinned_s + 1.0:            # pinned: the robot does not move
         agent._along_trail(vm, 2.0, 0.4, 0.7, None)
-        if agent.detour_from > -math.inf:
+        if started is None and agent.detour_until > clock.t:
             started = clock.t
         clock.t += clock.dt_s
     assert started is not None and pinned_s - 1.5 <= started <= pinned_s + 0.2
-    return agent, vm, devices, started
-
-
-def _detouring_at(agent, vm, devices, t: float) -> bool:
-    devices.clock.t = t
-    agent._along_trail(vm, 2.0, 0.4, 0.7, None)
-    return agent.detour_from > -math.inf
-
-
-def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
-    """Parents are heard through walls, so a chain's first crumb may lie beyond a building
-    (Boston_0 with 10 guides: the chain's first worker pressed against it, and the chain
-    never left). Backed off four times without passing a crumb, the follower steers
-    bug-style toward the crumb; once the crumb is in sight (after at least 5 s) it follows
-    the trail again, judging its progress afresh."""
-    from buzzpy.behaviours.agent import DETOUR_S
-    from buzzpy.behaviours.sgba import wrap
-
-    agent, vm, devices, started = _pinned_follower()
-    assert _detouring_at(agent, vm, devices, started + 1.0)
     _, crumb_bearing = agent.trail.chased()
     assert math.isclose(agent.follower.wanted, wrap(devices.compass.yaw + crumb_bearing))
-    devices.proximity.readings[:2] = [math.inf, math.inf]    # round the wall: the crumb in sight
-    assert _detouring_at(agent, vm, devices, started + DETOUR_S - 0.5)   # at least DETOUR_S
-    assert not _detouring_at(agent, vm, devices, started + DETOUR_S + 0.05)
-    assert agent.trail.stuck_rounds == 0
-
-
-def test_a_detour_goes_on_while_the_crumb_is_out_of_sight_but_not_for_ever():
-    """In a MovingAI maze a follower that cut a wall end sat under the thin wall, its crumbs
-    half a metre beyond it; 5 s of going round ended before it rounded the wall's end."""
-    from buzzpy.behaviours.agent import DETOUR_MAX_S, DETOUR_S
-
-    agent, vm, devices, started = _pinned_follower()
-    assert _detouring_at(agent, vm, devices, started + DETOUR_S + 1.0)      # still hidden
-    assert _detouring_at(agent, vm, devices, started + DETOUR_MAX_S - 0.5)
-    assert not _detouring_at(agent, vm, devices, started + DETOUR_MAX_S + 0.05)
-
-
-def test_what_a_follower_sees_is_the_range_sector_toward_the_point():
-
-    walled_left = Ranges(front=3.0, left=0.3, right=3.0, back=3.0, front_left=3.0, front_right=3.0)
-    assert TrailFollower.sees(1.0, 0.0, walled_left) and TrailFollower.sees(1.0, math.radians(45), walled_left)
-    assert not TrailFollower.sees(1.0, math.radians(90), walled_left)
-    assert TrailFollower.sees(0.35, math.radians(90), walled_left)          # nearer than the wall
-    assert not TrailFollower.sees(0.5, math.radians(150), walled_left)      # behind: not looked at
+    clock.t = started + DETOUR_S + 0.05         # the detour is over: the trail again, from scratch
+    agent._along_trail(vm, 2.0, 0.4, 0.7, None)
+    assert agent.detour_until == -math.inf and agent.trail.stuck_rounds == 0
 
 
 def test_a_follower_held_up_by_a_robot_waits_instead_of_going_round():
@@ -183,6 +144,6 @@ def test_a_follower_held_up_by_a_robot_waits_instead_of_going_round():
     clock = devices.clock
     while clock.t < 20.0:
         agent._along_trail(vm, 2.0, 0.4, 0.7, None)
-        assert agent.detour_from == -math.inf
+        assert agent.detour_until == -math.inf
         clock.t += clock.dt_s
     assert agent.trail.stuck_rounds >= 2       # pinned all along, and it waited
