@@ -5,8 +5,14 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 REPO = Path(__file__).resolve().parent.parent
+
+# Property tests assert behaviour, not speed: hypothesis's default 200 ms deadline per example
+# fails them on a busy machine (a sweep running beside the tests), so it is off.
+settings.register_profile("buzzpy", deadline=None)
+settings.load_profile("buzzpy")
 
 
 def shared_dir() -> Path | None:
