@@ -98,7 +98,7 @@ class MissionAgent:
         self.peers = peers or NoPeers()
         self.seeker = RadiationSeeker(rng=random.Random(config.seed * 7919 + config.rid))
         self.follower = SGBA(preferred_rad=0.0, params=SGBAParams(   # bug-style steering toward a neighbour
-            ref_m=0.25, ahead_m=0.3, leave_clear_m=0.45, speed_mps=0.4, yield_m=0.0))
+            ref_m=0.25, ahead_m=0.3, leave_clear_m=0.45, speed_mps=0.4, yield_m=0.0, stall_s=math.inf))
         self.trail = TrailFollower()          # following a parent along its way (chains)
         self.approach: list | None = None      # [best distance, when, bug mode until]
         self.detour_until = -math.inf           # following: going round what stands between it and the trail

@@ -35,6 +35,14 @@ class Params:
     yield_m: float = 0.5           # a higher-priority robot this close: move out of its way
     clear_m: float = 1.0           # ... until it is this far
     home_rssi: float = 41.0        # beacon reading (|dBm|) that means "home"
+    # Outbound, a robot that got less than stall_m from where it was stall_s ago is circling
+    # (a bug algorithm with a fixed heading can go round one block for ever: on the street
+    # maps, 12 of 16 egalitarian workers did, for 3 h): it turns its preferred heading by
+    # stall_turn_rad, about the spacing of the original SGBA's preferred headings.
+    # math.inf turns it off.
+    stall_s: float = 60.0
+    stall_m: float = 2.0
+    stall_turn_rad: float = 2.4
 
 
 ROTATE_TO_GOAL, FORWARD, WALL_FOLLOWING, MOVE_OUT_OF_WAY = "rotate_to_goal", "forward", "wall_following", "move_out_of_way"
@@ -68,9 +76,22 @@ class SGBA:
     histogram: list[int] = field(default_factory=lambda: [0] * 8)
     sample_start: tuple[float, float, float] | None = None   # x, y, beacon at the start of a sample
     outbound: bool = True
+    elapsed_s: float = 0.0
+    stall_mark: tuple[float, float, float] | None = None   # time, x, y at the window's start
 
     def __post_init__(self) -> None:
         self.wanted = wrap(self.preferred_rad)
+
+    def _turn_if_circling(self) -> None:
+        """A new preferred heading when the last ``stall_s`` got the robot nowhere (see Params)."""
+        p, mark = self.params, self.stall_mark
+        if mark is None or not self.outbound:
+            self.stall_mark = (self.elapsed_s, self.x, self.y)
+        elif self.elapsed_s - mark[0] >= p.stall_s:
+            if math.hypot(self.x - mark[1], self.y - mark[2]) < p.stall_m:
+                self.wanted = wrap(self.wanted + p.stall_turn_rad)
+                self.state = ROTATE_TO_GOAL
+            self.stall_mark = (self.elapsed_s, self.x, self.y)
 
     # ----------------------------------------------------------- control
     def go_inbound(self) -> None:
@@ -86,6 +107,9 @@ class SGBA:
         """One control step: (forward m/s, turn rad/s). ``yield_to`` is the distance to the
         nearest robot that has priority over this one, if any."""
         p = self.params
+        if p.stall_s != math.inf:
+            self.elapsed_s += dt
+            self._turn_if_circling()
         if yield_to is not None and yield_to < p.yield_m and self.state != MOVE_OUT_OF_WAY:
             self.state = MOVE_OUT_OF_WAY
         if self.state == MOVE_OUT_OF_WAY:

@@ -49,6 +49,38 @@ def test_sgba_loop_detection_reverses_the_next_wall_direction():
     assert bug.state == WALL_FOLLOWING and bug.direction == -1
 
 
+def _circle(bug: SGBA, seconds: float, radius_m: float = 0.5) -> None:
+    """Drive the bug round a small circle (what a robot going round one block looks like to
+    its dead reckoning), in 0.1 s steps."""
+    for k in range(int(seconds / 0.1)):
+        a = 0.1 * k / 2.0
+        bug.x, bug.y = radius_m * math.cos(a), radius_m * math.sin(a)
+        bug.step(Ranges(front=FAR + 1, left=FAR + 1, right=0.3, back=FAR + 1), a, 0.1)
+
+
+def test_sgba_outbound_and_circling_for_a_minute_turns_its_preferred_heading():
+    """A bug with a fixed heading can go round one block for ever (on the street maps, 12 of
+    16 egalitarian workers did, for the whole 3.3 h run)."""
+    bug = SGBA(preferred_rad=0.5)
+    _circle(bug, bug.params.stall_s - 1.0)
+    assert bug.wanted == 0.5                              # not yet a minute
+    _circle(bug, 2.0)
+    assert math.isclose(bug.wanted, 0.5 + bug.params.stall_turn_rad) and bug.state == ROTATE_TO_GOAL
+
+
+def test_sgba_that_gets_somewhere_or_is_homing_keeps_its_heading():
+    travelling = SGBA(preferred_rad=0.0)
+    for k in range(int(2 * travelling.params.stall_s / 0.1)):
+        travelling.step(OPEN, 0.0, 0.1)                   # straight ahead, 0.5 m/s
+    assert travelling.wanted == 0.0 and travelling.x > 2 * travelling.params.stall_m
+    homing = SGBA(preferred_rad=0.0)
+    homing.go_inbound()
+    wanted = homing.wanted
+    homing.histogram = [0] * 8                            # no gradient to follow: only the stall rule could turn it
+    _circle(homing, 2 * homing.params.stall_s)
+    assert homing.wanted == wanted
+
+
 def test_inbound_gradient_histogram_points_the_way_home():
     bug = SGBA(preferred_rad=0.0)
     bug.go_inbound()
