@@ -59,6 +59,20 @@ def test_summary_groups_and_leaves_errors_out(results):
     assert len(analysis.errors(df)) == 1
 
 
+def test_fig5_sets_the_strategies_side_by_side_at_the_papers_cost(results):
+    """Egalitarian 16 workers beside 2 guides + 10 workers (cost 16), not 32 workers beside
+    them, whatever has the most runs."""
+    from buzzpy.experiments.report import fig5_configurations
+
+    table = analysis.summary(analysis.load(results))
+    chosen = fig5_configurations(table)
+    urban = chosen[chosen.arena == "urban 30 m"].set_index("strategy")
+    assert urban.loc["egalitarian", "workers"] == 16
+    assert (urban.loc["hierarchical", "guides"], urban.loc["hierarchical", "workers"]) == (2, 10)
+    no_cost_16 = table[table.workers != 16]                # then the configuration with the most runs
+    assert len(fig5_configurations(no_cost_16).query("strategy == 'egalitarian'")) == 4
+
+
 def test_paper_and_model_columns(results):
     table = analysis.with_model(analysis.with_paper(analysis.summary(analysis.load(results))))
     hier = table[(table.strategy == "hierarchical") & (table.arena_kind == "maze") & (table.size_m == 60)
