@@ -12,9 +12,12 @@ import hashlib
 import importlib.util
 import os
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import buzzpy
-from buzzpy.bytecode.program import Program
+
+if TYPE_CHECKING:
+    from buzzpy.bytecode.program import Program
 
 FINGERPRINT_CHARS = 12
 # the parts whose code decides a simulated run's result (the hardware layer does not)

@@ -24,6 +24,10 @@ HIERARCHICAL_EXPLORED = {
     ("forest", 30, 2): 0.772, ("forest", 60, 2): 0.723, ("forest", 120, 2): 0.665,
 }
 
+# The cost at which the paper compares its strategies (Fig. 5): 16 egalitarian workers, or
+# 2 guides (3 each) + 10 workers
+UNIFORM_COST = 16
+
 # C10 / Table 5: egalitarian explored area with 16 workers
 EGALITARIAN_EXPLORED_16 = {
     ("urban", 15): 0.999, ("urban", 30): 0.991, ("urban", 60): 0.928, ("urban", 120): 0.804,

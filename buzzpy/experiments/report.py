@@ -75,16 +75,13 @@ def plot_time_vs_guides(table: pd.DataFrame, path: str) -> bool:
     return True
 
 
-FIG5_COST = 16   # Fig. 5 compares the strategies at one cost: 16 egalitarian workers, 2 guides + 10 workers
-
-
 def fig5_configurations(table: pd.DataFrame) -> pd.DataFrame:
     """One configuration per arena and strategy for Fig. 5: at the paper's cost of 16 where
     there is one (else the one with the most runs), so that 64 egalitarian workers are not set
     beside 2 guides and 10 workers."""
     table = table.copy()
     table["arena"] = table["arena_kind"] + " " + table["size_m"].map(lambda s: f"{s:g} m")
-    table["at_cost"] = table["robot_cost"] == FIG5_COST
+    table["at_cost"] = table["robot_cost"] == paper.UNIFORM_COST
     return table.sort_values(["at_cost", "runs"], kind="stable").groupby(["arena", "strategy"]).tail(1)
 
 
@@ -108,7 +105,7 @@ def plot_strategies(table: pd.DataFrame, path: str) -> bool:
         ax.set_ylabel(label)
         ax.grid(alpha=0.3, axis="y")
     ax1.legend(fontsize=8)
-    fig.suptitle(f"The three strategies (at a cost of {FIG5_COST} where measured)")
+    fig.suptitle(f"The three strategies (at a cost of {paper.UNIFORM_COST} where measured)")
     _save(fig, path)
     return True
 
