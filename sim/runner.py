@@ -7,10 +7,12 @@ is plain data (JSON-ready), so sweeps can run scenarios in other processes.
 """
 from __future__ import annotations
 
+import gc
 import math
 import sys
 import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Callable, Protocol
 
@@ -70,7 +72,8 @@ def run_world(world: World, criteria: Criteria | None = None, progress: bool = F
         watchdog.daemon = True
         watchdog.start()
     try:
-        outcome = _run_steps(world, criteria, show, started, max_steps, wall_limit_s)
+        with fewer_collections():
+            outcome = _run_steps(world, criteria, show, started, max_steps, wall_limit_s)
     finally:
         if watchdog is not None:
             watchdog.cancel()
@@ -78,6 +81,33 @@ def run_world(world: World, criteria: Criteria | None = None, progress: bool = F
         sys.stderr.write("\n")
     world.stop()
     return outcome, time.perf_counter() - started
+
+
+# Young objects Python's collector lets build up before it looks for cycles (its default is 700).
+# A packed swarm of 128 makes some 50,000 containers a step (16,256 deliveries, the neighbour
+# tables), kept until the next step: with the default, the collector ran 20 times a step and
+# traversed the whole heap every six steps, a third of the b128p world's time. Nothing in a
+# run relies on when cycles are collected (no finalizers); the extra memory is bounded by
+# this count.
+RUN_GC_THRESHOLD = 100_000
+
+
+@contextmanager
+def fewer_collections(threshold: int = RUN_GC_THRESHOLD):
+    """Within: the cyclic collector runs after ``threshold`` new objects, and leaves out what
+    existed before (the program, the arena, the modules), which a run never frees. The
+    process's own settings come back afterwards (a REPL or a host program embeds the VM too)."""
+    old = gc.get_threshold()
+    freezing = gc.get_freeze_count() == 0     # a host that froze objects itself keeps them frozen
+    if freezing:
+        gc.freeze()
+    gc.set_threshold(max(threshold, old[0]), *old[1:])
+    try:
+        yield
+    finally:
+        gc.set_threshold(*old)
+        if freezing:
+            gc.unfreeze()
 
 
 def _interrupt_all(world: World, reason: str) -> None:
