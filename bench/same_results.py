@@ -4,9 +4,10 @@
     python bench/same_results.py --compare before.json [--pythonpath DIR]
 
 Runs a fixed set of cases as whole processes (``buzzpy run ... --json``): the four ARGoS
-comparison worlds (shortened), the default mission, the mission in a maze, a forest and a
-120 m street map, the mission with lost packets and a robot killed. The run records are
-kept without what may differ between equal runs (wall time, speed, the script's path).
+comparison worlds (shortened), the default mission, the mission in a generated maze, a
+MovingAI maze, a forest and a 120 m street map, the mission with lost packets and a robot
+killed. The run records are kept without what may differ between equal runs (wall time,
+speed, the script's path).
 ``--save`` writes them; ``--compare`` runs again and names every case whose record differs
 and the first fields that do. A record holds every robot's final pose (to 1 mm) and
 distance travelled, the bytes and packets sent and received and the mission's outcome,
@@ -37,6 +38,8 @@ CASES: dict[str, list[str]] = {
     "mission": [MISSION, "--no-render"],
     "maze": [MISSION, *MISSION_ARGS, "--arena", "maze", "--seed", "3", "--time-limit", "900"],
     "forest": [MISSION, *MISSION_ARGS, "--arena", "forest", "--seed", "1", "--time-limit", "900"],
+    # a MovingAI maze, as the paper's sweeps run them: long winding paths to plan and smooth
+    "mazes": [MISSION, *MISSION_ARGS, "--arena", "mazes", "--seed", "4", "--guides", "4", "--time-limit", "400"],
     "street120": [MISSION, *MISSION_ARGS, "--arena", "street", "--size", "120", "--guides", "4",
                   "--workers", "20", "--seed", "3", "--time-limit", "300"],
     "faults": [MISSION, *MISSION_ARGS, "--seed", "2", "--loss", "0.2", "--fault", "5:kill@120",

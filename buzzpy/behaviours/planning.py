@@ -235,15 +235,78 @@ def shortcut(path: list[tuple[int, int]], blocked: np.ndarray, keep_clear: bool 
     blocked cells that the path crosses between the same two waypoints."""
     if len(path) <= 2:
         return path
+    xy = np.asarray(path, dtype=float)
+    index = None
+    if keep_clear:
+        if len(set(path)) < len(path):
+            return _shortcut_line_by_line(path, blocked)
+        index = np.full(blocked.shape, -1, dtype=np.int64)     # cell -> its place on the path
+        index[xy[:, 1].astype(np.int64), xy[:, 0].astype(np.int64)] = np.arange(len(path))
     out = [path[0]]
     i = 0
     while i < len(path) - 1:
+        i = _farthest_clear(xy, i, blocked, index)
+        out.append(path[i])
+    return out
+
+
+def _shortcut_line_by_line(path: list[tuple[int, int]], blocked: np.ndarray) -> list[tuple[int, int]]:
+    """``shortcut`` with ``keep_clear`` for a path that visits a cell twice (no shortest path
+    does): the lines one by one."""
+    out, i = [path[0]], 0
+    while i < len(path) - 1:
         j = len(path) - 1
-        while j > i + 1 and not clear_line(path[i], path[j], blocked, path[i:j + 1] if keep_clear else None):
+        while j > i + 1 and not clear_line(path[i], path[j], blocked, path[i:j + 1]):
             j -= 1
         out.append(path[j])
         i = j
     return out
+
+
+# Lines ``shortcut`` draws at once from one waypoint: a winding path (a maze) tries hundreds
+# of lines from each waypoint, farthest first, and one numpy pass per line cost half of a
+# maze run; a batch overshoots the answer by fewer than this many lines.
+LINES_AT_ONCE = 48
+
+
+def _farthest_clear(xy: np.ndarray, i: int, blocked: np.ndarray, index: np.ndarray | None) -> int:
+    """The largest j > i + 1 for which ``clear_line(path[i], path[j], blocked, allowed)`` holds,
+    else i + 1; the lines are drawn in batches, farthest first. ``index`` (keep_clear) gives
+    each cell's place on the path: a blocked cell is then allowed if it lies on the path
+    between i and j."""
+    j = len(xy) - 1
+    while j > i + 1:
+        lo = max(i + 2, j - LINES_AT_ONCE + 1)
+        ends = np.arange(j, lo - 1, -1)
+        xs, ys, hit = _line_cells(xy[i], xy[ends], blocked)
+        if index is not None:
+            place = index[ys, xs]
+            hit &= (place < i) | (place > ends[:, None])
+        clear = np.flatnonzero(~hit.any(axis=1))
+        if len(clear):
+            return int(ends[clear[0]])
+        j = lo - 1
+    return i + 1
+
+
+def _line_cells(a: np.ndarray, ends: np.ndarray, blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The cells ``clear_line`` samples on the lines from ``a`` to each of ``ends`` ([J, 2]),
+    value for value, as [J, K] columns, rows and blocked flags (rows padded past their
+    line's samples, never flagged)."""
+    delta = ends - a                                                   # [J, 2]
+    n = np.abs(delta).max(axis=1).astype(np.int64) * 2 + 1             # samples per line
+    k = np.arange(int(n.max()), dtype=float)
+    step = delta / np.maximum(n - 1, 1)[:, None]                       # _evenly's (stop - start) / (n - 1)
+    valid = k[None, :] < n[:, None]
+    last = n - 1
+    cells = []
+    for axis in (0, 1):
+        values = k[None, :] * step[:, axis, None] + a[axis]
+        values[np.arange(len(n)), last] = ends[:, axis]                # _evenly ends exactly at stop
+        values = np.where(valid, values, a[axis])
+        cells.append(values.round().astype(int))
+    xs, ys = cells
+    return xs, ys, blocked[ys, xs] & valid
 
 
 def clear_line(a: tuple[int, int], b: tuple[int, int], blocked: np.ndarray, allowed=None) -> bool:

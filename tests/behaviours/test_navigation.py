@@ -4,10 +4,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from buzzpy.behaviours.explorer import Explorer
 from buzzpy.behaviours.grid import OccupancyGrid
-from buzzpy.behaviours.planning import cost_field, inflate, nearest_open, path_to, shortcut
+from buzzpy.behaviours.planning import clear_line, cost_field, inflate, nearest_open, path_to, shortcut
 from buzzpy.behaviours.sgba import FAR, FORWARD, ROTATE_TO_GOAL, SGBA, WALL_FOLLOWING, Ranges, fuse
 
 OPEN = Ranges(front=FAR + 1, left=FAR + 1, right=FAR + 1, back=FAR + 1)
@@ -176,6 +178,38 @@ def test_shortcuts_keep_off_walls_the_path_itself_kept_off():
     assert (8, 2) != shortcut(path, near_walls, keep_clear=True)[1]
     path_through = [(x, 2) for x in range(9)]    # a path that had to pass it may be straightened
     assert shortcut(path_through, near_walls, keep_clear=True) == [(0, 2), (8, 2)]
+
+
+def _shortcut_line_by_line(path, blocked, keep_clear):
+    """``shortcut``'s definition: from each waypoint, the farthest clear line, tried one by one."""
+    out, i = [path[0]], 0
+    while i < len(path) - 1:
+        j = len(path) - 1
+        while j > i + 1 and not clear_line(path[i], path[j], blocked, path[i:j + 1] if keep_clear else None):
+            j -= 1
+        out.append(path[j])
+        i = j
+    return out
+
+
+@given(st.integers(0, 2**32 - 1), st.booleans())
+@settings(max_examples=60)
+def test_shortcuts_drawn_in_batches_are_the_line_by_line_ones(seed, keep_clear):
+    rng = np.random.default_rng(seed)
+    rows, cols = int(rng.integers(3, 40)), int(rng.integers(3, 40))
+    blocked = rng.random((rows, cols)) < rng.uniform(0.0, 0.5)
+    x, y = int(rng.integers(cols)), int(rng.integers(rows))
+    path = [(x, y)]
+    revisits = rng.random() < 0.2                          # no shortest path does, but shortcut allows it
+    for _ in range(int(rng.integers(1, 200))):            # a winding walk
+        steps = [(x + dx, y + dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)
+                 if (dx or dy) and 0 <= x + dx < cols and 0 <= y + dy < rows
+                 and (revisits or (x + dx, y + dy) not in path)]
+        if not steps:
+            break
+        x, y = steps[int(rng.integers(len(steps)))]
+        path.append((x, y))
+    assert shortcut(path, blocked, keep_clear) == _shortcut_line_by_line(path, blocked, keep_clear)
 
 
 def _corridor_explorer():
