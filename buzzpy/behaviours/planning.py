@@ -263,50 +263,63 @@ def _shortcut_line_by_line(path: list[tuple[int, int]], blocked: np.ndarray) -> 
     return out
 
 
-# Lines ``shortcut`` draws at once from one waypoint: a winding path (a maze) tries hundreds
-# of lines from each waypoint, farthest first, and one numpy pass per line cost half of a
-# maze run; a batch overshoots the answer by fewer than this many lines.
+# Samples of each line that ``shortcut`` looks at first, evenly spread (ends included): in a
+# maze most lines from a waypoint cross a wall, and a few samples show it for all of them in
+# one numpy pass. The lines that pass are then sampled in full, farthest first, this many at
+# a time.
+FIRST_LOOK_SAMPLES = 9
 LINES_AT_ONCE = 48
 
 
 def _farthest_clear(xy: np.ndarray, i: int, blocked: np.ndarray, index: np.ndarray | None) -> int:
     """The largest j > i + 1 for which ``clear_line(path[i], path[j], blocked, allowed)`` holds,
-    else i + 1; the lines are drawn in batches, farthest first. ``index`` (keep_clear) gives
-    each cell's place on the path: a blocked cell is then allowed if it lies on the path
-    between i and j."""
-    j = len(xy) - 1
-    while j > i + 1:
-        lo = max(i + 2, j - LINES_AT_ONCE + 1)
-        ends = np.arange(j, lo - 1, -1)
-        xs, ys, hit = _line_cells(xy[i], xy[ends], blocked)
-        if index is not None:
-            place = index[ys, xs]
-            hit &= (place < i) | (place > ends[:, None])
-        clear = np.flatnonzero(~hit.any(axis=1))
+    else i + 1. ``index`` (keep_clear) gives each cell's place on the path: a blocked cell is
+    then allowed if it lies on the path between i and j. A line is clear when none of its
+    samples is blocked, so one blocked sample among the first few rules it out exactly."""
+    ends = np.arange(len(xy) - 1, i + 1, -1)                          # farthest first
+    if len(ends) == 0:
+        return i + 1
+    counts = _sample_counts(xy[i], xy[ends])
+    first = np.rint(np.linspace(0.0, 1.0, FIRST_LOOK_SAMPLES)[None, :] * (counts - 1)[:, None])
+    maybe = ~_crossed(xy, i, ends, counts, first, blocked, index)
+    ends, counts = ends[maybe], counts[maybe]
+    for lo in range(0, len(ends), LINES_AT_ONCE):
+        batch, n = ends[lo:lo + LINES_AT_ONCE], counts[lo:lo + LINES_AT_ONCE]
+        every = np.arange(int(n.max()), dtype=float)[None, :]
+        clear = np.flatnonzero(~_crossed(xy, i, batch, n, every, blocked, index))
         if len(clear):
-            return int(ends[clear[0]])
-        j = lo - 1
+            return int(batch[clear[0]])
     return i + 1
 
 
-def _line_cells(a: np.ndarray, ends: np.ndarray, blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The cells ``clear_line`` samples on the lines from ``a`` to each of ``ends`` ([J, 2]),
-    value for value, as [J, K] columns, rows and blocked flags (rows padded past their
-    line's samples, never flagged)."""
-    delta = ends - a                                                   # [J, 2]
-    n = np.abs(delta).max(axis=1).astype(np.int64) * 2 + 1             # samples per line
-    k = np.arange(int(n.max()), dtype=float)
-    step = delta / np.maximum(n - 1, 1)[:, None]                       # _evenly's (stop - start) / (n - 1)
-    valid = k[None, :] < n[:, None]
-    last = n - 1
+def _sample_counts(a: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """How many samples ``clear_line`` takes on each line from ``a``: two per cell of its
+    longer side, plus one."""
+    return np.abs(ends - a).max(axis=1).astype(np.int64) * 2 + 1
+
+
+def _crossed(xy: np.ndarray, i: int, ends: np.ndarray, counts: np.ndarray, k: np.ndarray,
+             blocked: np.ndarray, index: np.ndarray | None) -> np.ndarray:
+    """For each line from path[i] to path[end]: whether its samples number ``k`` ([J, K], in
+    0..count - 1; those past a line's count are not looked at) include a blocked cell that
+    is not allowed. Sample k is ``_evenly``'s value, computed the same way: k * step + start,
+    and the last one the end itself."""
+    a, b = xy[i], xy[ends]
+    step = (b - a) / np.maximum(counts - 1, 1)[:, None]
+    last = k == (counts - 1)[:, None]
+    inside = k < counts[:, None]
     cells = []
     for axis in (0, 1):
-        values = k[None, :] * step[:, axis, None] + a[axis]
-        values[np.arange(len(n)), last] = ends[:, axis]                # _evenly ends exactly at stop
-        values = np.where(valid, values, a[axis])
-        cells.append(values.round().astype(int))
+        values = k * step[:, axis, None] + a[axis]
+        values = np.where(last, b[:, axis, None], values)
+        values = np.where(inside, values, a[axis])
+        cells.append(values.round().astype(np.int64))
     xs, ys = cells
-    return xs, ys, blocked[ys, xs] & valid
+    hit = blocked[ys, xs] & inside
+    if index is not None:
+        place = index[ys, xs]
+        hit &= (place < i) | (place > ends[:, None])
+    return hit.any(axis=1)
 
 
 def clear_line(a: tuple[int, int], b: tuple[int, int], blocked: np.ndarray, allowed=None) -> bool:
