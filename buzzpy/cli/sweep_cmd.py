@@ -9,10 +9,32 @@ part of a sweep (a series, an arena kind, a number of guides) into the same file
 from __future__ import annotations
 
 import os
+import signal
 import sys
+from contextlib import contextmanager
 
 from buzzpy.cli.common import report
 from buzzpy.errors import BuzzError
+
+
+class Stopped(BaseException):
+    """The sweep was asked to stop: SIGTERM, which batch systems send at the end of a job's
+    time and ``kill`` sends by default. Not an ``Exception``, as ``KeyboardInterrupt`` is not:
+    a run in this process that it interrupts is not recorded as a broken run."""
+
+
+@contextmanager
+def stop_on_sigterm():
+    """SIGTERM ends the sweep as Ctrl-C does, saving every finished run (Python's default
+    for SIGTERM is to die at once, losing the rows not yet written)."""
+    def stop(signum, frame):
+        raise Stopped()
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def add_arguments(p) -> None:
@@ -86,14 +108,16 @@ def execute(args, sweep, store, output: str) -> int:
             print(describe(row), file=sys.stderr)
 
     try:
-        summary = run_sweep(sweep, store, backend, retry_errors=args.retry_errors,
-                            progress=progress_bar if show else None, on_row=on_row, limit=args.limit)
+        with stop_on_sigterm():
+            summary = run_sweep(sweep, store, backend, retry_errors=args.retry_errors,
+                                progress=progress_bar if show else None, on_row=on_row, limit=args.limit)
     except BuzzError as err:          # the sweep's script does not compile
         return report(err)
-    except KeyboardInterrupt:
-        print(f"\ninterrupted: {len(store.rows)} runs are saved in {output}; run the same command to resume",
+    except (KeyboardInterrupt, Stopped) as err:
+        how = "stopped (SIGTERM)" if isinstance(err, Stopped) else "interrupted"
+        print(f"\n{how}: {len(store.rows)} runs are saved in {output}; run the same command to resume",
               file=sys.stderr)
-        return 130
+        return 128 + (signal.SIGTERM if isinstance(err, Stopped) else signal.SIGINT)
     finally:
         backend.close()
     for line in summary.lines():

@@ -69,3 +69,31 @@ def test_run_does_not_import_dask_or_pandas():
             "print(sorted(m for m in ('dask', 'distributed', 'pandas', 'pyarrow', 'statsmodels') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_sigterm_stops_a_sweep_keeping_its_finished_runs(tmp_path):
+    import signal
+    import time
+
+    from tests.experiments.conftest import tiny_sweep
+    sweep = tiny_sweep(tmp_path, seeds=6)          # 24 runs, a second or so each
+    p = subprocess.Popen([sys.executable, "-m", "buzzpy", "sweep", sweep, "--workers", "0", "-o", "r.parquet"],
+                         cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         stdin=subprocess.DEVNULL)
+    try:
+        first = p.stderr.readline()                  # one line per finished run without a terminal
+        assert "completed" in first, first
+        time.sleep(0.3)
+        p.send_signal(signal.SIGTERM)
+        _, err = p.communicate(timeout=60)
+    finally:
+        p.kill()
+    assert p.returncode == 128 + signal.SIGTERM
+    assert "stopped (SIGTERM)" in err and "run the same command to resume" in err and "Traceback" not in err
+    saved = int(err.split("stopped (SIGTERM): ")[1].split()[0])
+    assert 1 <= saved < 24
+    resumed = buzzpy("sweep", sweep, "--dry-run", "-o", "r.parquet", cwd=tmp_path)
+    assert f"total: 24 runs, {24 - saved} to do" in resumed.stdout
+    import pyarrow.parquet as pq
+    statuses = [r["status"] for r in pq.read_table(tmp_path / "r.parquet").to_pylist()]
+    assert len(statuses) == saved and "error" not in statuses      # the run it cut short is not a broken run
