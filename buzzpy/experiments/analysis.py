@@ -10,21 +10,56 @@ from __future__ import annotations
 import pandas as pd
 
 from buzzpy.experiments import model, paper
+from buzzpy.sim.scenario import Scenario
 
 CONFIG = ["strategy", "arena_kind", "size_m", "guides", "workers"]
+# Settings that tell configurations apart too, where a results file holds more than one value
+# of them (the paper's multi-target, doubled-sensing and 10x time-limit series): a table then
+# has a column for each, and the paper's figures take the runs at the paper's main setting.
+# The value is what rows made before the column was recorded held (None: always recorded).
+VARIANTS = {"targets": 1, "worker_sensing_m": Scenario.worker_sensing_m, "time_limit_s": None}
 
 
 def load(path: str) -> pd.DataFrame:
-    return pd.read_parquet(path)
+    return with_defaults(pd.read_parquet(path))
+
+
+def with_defaults(df: pd.DataFrame) -> pd.DataFrame:
+    """The variant columns filled in for rows older than them."""
+    df = df.copy()
+    for column, default in VARIANTS.items():
+        if default is not None:
+            df[column] = df[column].fillna(default) if column in df else default
+    return df
+
+
+def config(df: pd.DataFrame) -> list[str]:
+    """The columns that identify a configuration in these results: ``CONFIG`` and the
+    variants that take more than one value."""
+    return CONFIG + [c for c in VARIANTS if c in df and df[c].nunique() > 1]
+
+
+def main_setting(table: pd.DataFrame) -> pd.DataFrame:
+    """The configurations at the paper's main setting (one target, 5 m worker sensing, the
+    time limit most runs had): those the paper's figures are drawn from."""
+    keep = pd.Series(True, index=table.index)
+    for column, default in VARIANTS.items():
+        if column not in table or table[column].nunique() < 2:
+            continue
+        if default is None:
+            default = table.groupby(column)["runs"].sum().idxmax()
+        keep &= table[column] == default
+    return table[keep]
 
 
 def valid(df: pd.DataFrame) -> pd.DataFrame:
     return df[df["status"] != "error"]
 
 
-def summary(df: pd.DataFrame, by: list[str] = CONFIG) -> pd.DataFrame:
-    """Per configuration: runs, success rate, mean time (successful runs), explored area,
-    first detection, neighbour distance, cost."""
+def summary(df: pd.DataFrame, by: list[str] | None = None) -> pd.DataFrame:
+    """Per configuration (``config(df)`` unless ``by``): runs, success rate, mean time
+    (successful runs), explored area, first detection, neighbour distance, cost."""
+    by = config(df) if by is None else by
     ok = valid(df)
     rows = []
     for key, group in ok.groupby(by, sort=True):

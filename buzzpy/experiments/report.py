@@ -181,11 +181,12 @@ def write_report(results_path: str, out_dir: str) -> str:
     lines += _provenance_lines(df)
     figures = []
     if not table.empty:
+        main = analysis.main_setting(table)
         figures = [("success_vs_robots.png", "Egalitarian success against workers (paper Fig. 3 A-C)",
-                    plot_success_vs_robots, table),
-                   ("time_vs_guides.png", "Hierarchical time against guides (paper Fig. 6 A-C)", plot_time_vs_guides, table),
-                   ("strategies.png", "The strategies side by side (paper Fig. 5)", plot_strategies, table),
-                   ("model_vs_empirical.png", "Model against empirical time (paper Fig. 4 A-F)", plot_model, table),
+                    plot_success_vs_robots, main),
+                   ("time_vs_guides.png", "Hierarchical time against guides (paper Fig. 6 A-C)", plot_time_vs_guides, main),
+                   ("strategies.png", "The strategies side by side (paper Fig. 5)", plot_strategies, main),
+                   ("model_vs_empirical.png", "Model against empirical time (paper Fig. 4 A-F)", plot_model, main),
                    ("coverage.png", "Incremental coverage (paper Fig. 4 G-I)", plot_coverage,
                     analysis.coverage_curve(df))]
     lines += ["## Figures", ""]
@@ -219,9 +220,9 @@ def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
     lines = ["## Per configuration, with the paper's values", ""]
     if table.empty:
         return lines + ["No finished runs.", ""]
-    shown = table[["strategy", "arena_kind", "size_m", "guides", "workers", "runs", "success_rate",
-                   "mean_time_s", "paper_time_s", "model_time_s", "explored_area", "paper_explored",
-                   "first_detection_s", "neighbour_distance_m", "robot_cost"]]
+    shown = table[analysis.config(df) + ["runs", "success_rate", "mean_time_s", "paper_time_s", "model_time_s",
+                                         "explored_area", "paper_explored", "first_detection_s",
+                                         "neighbour_distance_m", "robot_cost"]]
     lines += [_markdown_table(shown), "",
               "paper_time_s: Table 3 (hierarchical, 10 workers). paper_explored: Tables 4 and 5. "
               "model_time_s: E[T_n] = n / (2 rho s_r v_r), n = 10 egalitarian, 1 with guides.", ""]

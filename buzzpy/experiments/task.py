@@ -12,6 +12,7 @@ import traceback
 from buzzpy import provenance
 from buzzpy.bytecode.program import Program
 from buzzpy.sim.metrics import normalised_time
+from buzzpy.sim.scenario import Scenario
 
 ROW_STATUSES = ("success", "failure", "completed", "error")
 
@@ -26,7 +27,9 @@ def point_columns(run) -> dict:
             "arena_kind": str(arena.get("kind", "urban")), "size_m": float(arena.get("size_m", 30)),
             "targets": int(arena.get("targets", 1)),
             "guides": int(robots.get("guides", 0)), "workers": int(robots.get("workers", 0)),
-            "time_limit_s": float(s.get("time_limit_s", 0.0)), "point": dict(run.point)}
+            "time_limit_s": float(s.get("time_limit_s", 0.0)),
+            "worker_sensing_m": float(s.get("worker_sensing_m", Scenario.worker_sensing_m)),
+            "point": dict(run.point)}
 
 
 def row_from_record(run, record: dict, program: Program | None = None) -> dict:

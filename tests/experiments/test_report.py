@@ -120,3 +120,26 @@ def test_the_report_warns_when_the_runs_mix_code_versions(tmp_path):
     text = report_of(mixed)
     assert "made by 2 versions" in text
     assert "- sources c1, mission p1: 2 runs" in text and "- sources unrecorded, mission unrecorded: 1 run" in text
+
+
+def test_a_sensing_or_target_series_is_its_own_configuration_and_stays_out_of_the_figures(tmp_path):
+    """The doubled-sensing runs are not averaged into the 5 m ones; rows older than the
+    sensing column count as 5 m; the figures take the paper's main setting."""
+    old = [row(i, "egalitarian", "urban", 30, 0, 16, True, 1000) for i in range(2)]         # no sensing column
+    doubled = [{**row(10 + i, "egalitarian", "urban", 30, 0, 16, True, 400), "worker_sensing_m": 10.0}
+               for i in range(3)]
+    two_targets = [{**row(20 + i, "egalitarian", "urban", 30, 0, 16, False, 12000), "targets": 2,
+                    "worker_sensing_m": 5.0} for i in range(2)]
+    path = str(tmp_path / "v.parquet")
+    store = ResultStore(path, flush_every_s=0)
+    for r in old + doubled + two_targets:
+        store.add(r)
+    store.flush()
+    table = analysis.summary(analysis.load(path)).set_index(["targets", "worker_sensing_m"])
+    assert table.loc[(1, 5.0), "runs"] == 2 and table.loc[(1, 5.0), "mean_time_s"] == 1000
+    assert table.loc[(1, 10.0), "runs"] == 3 and table.loc[(1, 10.0), "mean_time_s"] == 400
+    assert table.loc[(2, 5.0), "success_rate"] == 0
+    main = analysis.main_setting(table.reset_index())
+    assert list(main["runs"]) == [2]
+    text = open(write_report(path, str(tmp_path / "out"))).read()
+    assert "| egalitarian | urban | 30 | 0 | 16 | 1 | 10 | 3 |" in text
