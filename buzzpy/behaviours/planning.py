@@ -239,7 +239,7 @@ def shortcut(path: list[tuple[int, int]], blocked: np.ndarray, keep_clear: bool 
     index = None
     if keep_clear:
         if len(set(path)) < len(path):
-            return _shortcut_line_by_line(path, blocked)
+            return shortcut_line_by_line(path, blocked, keep_clear)
         index = np.full(blocked.shape, -1, dtype=np.int64)     # cell -> its place on the path
         index[xy[:, 1].astype(np.int64), xy[:, 0].astype(np.int64)] = np.arange(len(path))
     out = [path[0]]
@@ -250,13 +250,15 @@ def shortcut(path: list[tuple[int, int]], blocked: np.ndarray, keep_clear: bool 
     return out
 
 
-def _shortcut_line_by_line(path: list[tuple[int, int]], blocked: np.ndarray) -> list[tuple[int, int]]:
-    """``shortcut`` with ``keep_clear`` for a path that visits a cell twice (no shortest path
-    does): the lines one by one."""
+def shortcut_line_by_line(path: list[tuple[int, int]], blocked: np.ndarray,
+                          keep_clear: bool = False) -> list[tuple[int, int]]:
+    """``shortcut`` as it is defined: from each waypoint, the farthest clear line, the lines
+    tried one by one. ``shortcut`` gives the same faster; it uses this for a path that visits
+    a cell twice with ``keep_clear`` (no shortest path does)."""
     out, i = [path[0]], 0
     while i < len(path) - 1:
         j = len(path) - 1
-        while j > i + 1 and not clear_line(path[i], path[j], blocked, path[i:j + 1]):
+        while j > i + 1 and not clear_line(path[i], path[j], blocked, path[i:j + 1] if keep_clear else None):
             j -= 1
         out.append(path[j])
         i = j

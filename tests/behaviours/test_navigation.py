@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 
 from buzzpy.behaviours.explorer import Explorer
 from buzzpy.behaviours.grid import OccupancyGrid
-from buzzpy.behaviours.planning import clear_line, cost_field, inflate, nearest_open, path_to, shortcut
+from buzzpy.behaviours.planning import (cost_field, inflate, nearest_open, path_to, shortcut,
+                                       shortcut_line_by_line)
 from buzzpy.behaviours.sgba import FAR, FORWARD, ROTATE_TO_GOAL, SGBA, WALL_FOLLOWING, Ranges, fuse
 
 OPEN = Ranges(front=FAR + 1, left=FAR + 1, right=FAR + 1, back=FAR + 1)
@@ -180,18 +181,6 @@ def test_shortcuts_keep_off_walls_the_path_itself_kept_off():
     assert shortcut(path_through, near_walls, keep_clear=True) == [(0, 2), (8, 2)]
 
 
-def _shortcut_line_by_line(path, blocked, keep_clear):
-    """``shortcut``'s definition: from each waypoint, the farthest clear line, tried one by one."""
-    out, i = [path[0]], 0
-    while i < len(path) - 1:
-        j = len(path) - 1
-        while j > i + 1 and not clear_line(path[i], path[j], blocked, path[i:j + 1] if keep_clear else None):
-            j -= 1
-        out.append(path[j])
-        i = j
-    return out
-
-
 @given(st.integers(0, 2**32 - 1), st.booleans())
 @settings(max_examples=60)
 def test_shortcuts_drawn_in_batches_are_the_line_by_line_ones(seed, keep_clear):
@@ -209,7 +198,7 @@ def test_shortcuts_drawn_in_batches_are_the_line_by_line_ones(seed, keep_clear):
             break
         x, y = steps[int(rng.integers(len(steps)))]
         path.append((x, y))
-    assert shortcut(path, blocked, keep_clear) == _shortcut_line_by_line(path, blocked, keep_clear)
+    assert shortcut(path, blocked, keep_clear) == shortcut_line_by_line(path, blocked, keep_clear)
 
 
 def _corridor_explorer():
