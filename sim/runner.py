@@ -72,8 +72,7 @@ def run_world(world: World, criteria: Criteria | None = None, progress: bool = F
         watchdog.daemon = True
         watchdog.start()
     try:
-        with fewer_collections():
-            outcome = _run_steps(world, criteria, show, started, max_steps, wall_limit_s)
+        outcome = _run_steps(world, criteria, show, started, max_steps, wall_limit_s)
     finally:
         if watchdog is not None:
             watchdog.cancel()
@@ -88,7 +87,9 @@ def run_world(world: World, criteria: Criteria | None = None, progress: bool = F
 # tables), kept until the next step: with the default, the collector ran 20 times a step and
 # traversed the whole heap every six steps, a third of the b128p world's time. Nothing in a
 # run relies on when cycles are collected (no finalizers); the extra memory is bounded by
-# this count.
+# this count. Used by ``buzzpy run``, which owns its process; a library caller or a sweep's
+# worker (whose other threads are Dask's: relaxing the collector there hung the rescheduling
+# of a dead worker's tasks) keeps the process's settings.
 RUN_GC_THRESHOLD = 100_000
 
 
@@ -96,7 +97,11 @@ RUN_GC_THRESHOLD = 100_000
 def fewer_collections(threshold: int = RUN_GC_THRESHOLD):
     """Within: the cyclic collector runs after ``threshold`` new objects, and leaves out what
     existed before (the program, the arena, the modules), which a run never frees. The
-    process's own settings come back afterwards (a REPL or a host program embeds the VM too)."""
+    process's own settings come back afterwards. Only on the main thread: a run on another
+    thread shares the process with threads whose objects are not the run's."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
     old = gc.get_threshold()
     freezing = gc.get_freeze_count() == 0     # a host that froze objects itself keeps them frozen
     if freezing:

@@ -271,14 +271,15 @@ def run_simulation(args) -> int:
         if not args.quiet:
             out.line(f"[{t:.1f} s] robot {rid}: {text}")
 
-    from buzzpy.sim.runner import mission_host_for
+    from buzzpy.sim.runner import fewer_collections, mission_host_for
     render = args.render
     if render is None and not args.no_render and mission_host_for(scenario, program) is not None:
         render = os.path.splitext(os.path.basename(scenario.script))[0] + "-run.png"
     try:
-        result = run_scenario(scenario, program, log=log, progress=not args.no_progress and sys.stderr.isatty(),
-                              render=render, video=args.video, recording=args.record,
-                              watch=watch)
+        with fewer_collections():       # this process is the run's
+            result = run_scenario(scenario, program, log=log, progress=not args.no_progress and sys.stderr.isatty(),
+                                  render=render, video=args.video, recording=args.record,
+                                  watch=watch)
     except ValueError as err:  # e.g. no room for the robots in this arena
         print(f"buzzpy run: {err}", file=sys.stderr)
         return 2

@@ -1,5 +1,5 @@
-"""The run loop's effect on the process around it: a host program or a REPL that runs a
-simulation gets its own garbage-collector settings back, even when the run fails."""
+"""The collector settings around a run: ``buzzpy run`` relaxes them for its run and gives
+them back, even when the run fails; a host program or a REPL that runs a world keeps its own."""
 from __future__ import annotations
 
 import gc
@@ -28,14 +28,27 @@ def process_settings():
     gc.set_threshold(*old)
 
 
-def test_a_run_collects_less_often_and_gives_the_settings_back(process_settings):
+def spied_world() -> World:
     w = world("function step() { set_wheels(5.0, 5.0) neighbors.broadcast('p', {.i = id}) }\n")
     w.hooks.append(type("Spy", (), {"before_control": lambda self, world: SEEN.append(gc.get_threshold())})())
-    outcome, _ = run_world(w)
+    return w
+
+
+def test_a_run_collects_less_often_and_gives_the_settings_back(process_settings):
+    """What ``buzzpy run`` does around its run."""
+    SEEN.clear()
+    with fewer_collections():
+        outcome, _ = run_world(spied_world())
     assert outcome.reason == "time limit"
     assert SEEN and all(t == (RUN_GC_THRESHOLD, 7, 9) for t in SEEN)
     assert gc.get_threshold() == process_settings
     assert gc.get_freeze_count() == 0
+
+
+def test_a_library_caller_keeps_its_collector_settings(process_settings):
+    SEEN.clear()
+    run_world(spied_world())
+    assert SEEN and all(t == process_settings for t in SEEN)
 
 
 def test_the_settings_come_back_when_the_run_raises(process_settings):
@@ -66,3 +79,17 @@ def test_objects_a_host_froze_itself_stay_frozen():
         assert gc.get_freeze_count() == frozen
     finally:
         gc.unfreeze()
+
+
+def test_a_run_on_another_thread_leaves_the_collector_alone(process_settings):
+    import threading
+    seen = []
+
+    def run():
+        with fewer_collections():
+            seen.append((gc.get_threshold(), gc.get_freeze_count()))
+
+    worker = threading.Thread(target=run)
+    worker.start()
+    worker.join(timeout=30)
+    assert seen == [(process_settings, 0)]
