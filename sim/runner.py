@@ -87,9 +87,8 @@ def run_world(world: World, criteria: Criteria | None = None, progress: bool = F
 # tables), kept until the next step: with the default, the collector ran 20 times a step and
 # traversed the whole heap every six steps, a third of the b128p world's time. Nothing in a
 # run relies on when cycles are collected (no finalizers); the extra memory is bounded by
-# this count. Used by ``buzzpy run``, which owns its process; a library caller or a sweep's
-# worker (whose other threads are Dask's: relaxing the collector there hung the rescheduling
-# of a dead worker's tasks) keeps the process's settings.
+# this count. Used by ``buzzpy run``, which owns its process; a library caller (a REPL, a host
+# program) or a sweep's worker (whose other threads are Dask's) keeps the process's settings.
 RUN_GC_THRESHOLD = 100_000
 
 
