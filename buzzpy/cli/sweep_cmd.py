@@ -80,12 +80,21 @@ def run(args) -> int:
 
 
 def dry_run(sweep, store, retry_errors: bool) -> int:
+    """What is left to run, series by series, and the core-hours it should take judged from
+    the finished runs like it (see buzzpy.experiments.estimate)."""
+    from buzzpy.experiments.estimate import duration, estimate, total
     done = store.finished_ids(include_failed_errors=not retry_errors)
+    estimates = estimate(sweep.runs, store.rows, done)
     for name in sweep.series:
         runs = [r for r in sweep.runs if r.series == name]
-        left = sum(1 for r in runs if r.run_id not in done)
-        print(f"{name}: {len(runs)} runs, {left} to do")
-    print(f"total: {len(sweep.runs)} runs, {sum(1 for r in sweep.runs if r.run_id not in done)} to do")
+        est = estimates.get(name)
+        left = est.left if est else 0
+        print(f"{name}: {len(runs)} runs, {left} to do{est.describe() if est else ''}")
+    whole = total(estimates)
+    print(f"total: {len(sweep.runs)} runs, {whole.left} to do{whole.describe()}")
+    if whole.judged:
+        cores = os.cpu_count() or 1
+        print(f"(with one worker per core of this machine's {cores}, about {duration(whole.core_s / cores)} for the judged runs)")
     return 0
 
 
