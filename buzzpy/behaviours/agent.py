@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import random
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol
 
 from buzzpy.behaviours.give_way import GiveWayParams, give_way
@@ -95,6 +95,7 @@ class MissionAgent:
         devices.need(*(GUIDE_DEVICES if config.role == "guide" else WORKER_DEVICES))
         self.config = config
         self.devices = devices
+        self.give_way_in_zone = replace(config.give_way, radius_m=config.give_way.zone_radius_m)
         self.peers = peers or NoPeers()
         self.seeker = RadiationSeeker(rng=random.Random(config.seed * 7919 + config.rid))
         self.follower = SGBA(preferred_rad=0.0, params=SGBAParams(   # bug-style steering toward a neighbour
@@ -186,8 +187,11 @@ class MissionAgent:
                 if isinstance(e, Table)] if poses is not None else []
 
     def _make_way(self, vm) -> None:
-        """Stay put, but edge away from a neighbour that comes too close (give way)."""
-        self._drive(*give_way(self._around(vm), self._near(), self.config.give_way))
+        """Stay put, but edge away from a neighbour that comes too close (give way); in a
+        radiation zone, only from one closer than a closed-up chain's spacing."""
+        in_zone = self.devices.radiation.read()[0]
+        params = self.give_way_in_zone if in_zone else self.config.give_way
+        self._drive(*give_way(self._around(vm), self._near(), params))
 
     def _sighted(self, vm, args):
         """(rid, stop m, distance m, azimuth) of the neighbour named by (rid, stop_cm),

@@ -20,6 +20,12 @@ from dataclasses import dataclass
 @dataclass
 class GiveWayParams:
     radius_m: float = 0.4        # a neighbour nearer than this (centre to centre) is too close
+    # In a radiation zone, only one nearer than this is: below the 25 cm a chain closes up to
+    # there (scripts/mission.bzz, CLEANUP_CM). With 40 cm, every member a follower had closed
+    # up to edged away from it, the follower came after it, and the crowd at the source crept
+    # on for hours, until it had left the zone, where the spacing widens and it came to rest
+    # (a MovingAI street map at 60 m: 8 workers at the source at 5,000 s, 2 at 3.33 h).
+    zone_radius_m: float = 0.2
     speed_mps: float = 0.2
     turn_gain: float = 2.0       # rad/s per unit of sideways push
     side_rad: float = 1.0        # the push turned this far toward the robot's left as it faces the other

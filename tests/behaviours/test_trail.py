@@ -147,3 +147,29 @@ def test_a_follower_held_up_by_a_robot_waits_instead_of_going_round():
         assert agent.detour_until == -math.inf
         clock.t += clock.dt_s
     assert agent.trail.stuck_rounds >= 2       # pinned all along, and it waited
+
+
+def test_in_a_radiation_zone_a_closed_up_chain_does_not_push_itself_along():
+    """A chain closes up to 25 cm at the source. Giving way to anyone within 40 cm there, every
+    member edged away from the follower behind it, which came after it: on a 60 m street map
+    the crowd crept out of the zone over hours. In the zone a holding robot gives way only to
+    a neighbour nearer than that spacing."""
+    from buzzpy.behaviours.agent import MissionAgent, MissionConfig
+    from buzzpy.stdlib import neighborslib
+    from buzzpy.vm.api import VM
+    from tests.unit.test_host_contract import worker_devices
+
+    def hold_beside(distance_cm: float, in_zone: bool) -> tuple[float, float]:
+        devices = worker_devices()
+        devices.proximity.readings = [math.inf] * 8        # nothing but the other robot around
+        devices.radiation.radiation = (in_zone, 0.5 if in_zone else 0.0)
+        agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
+        vm = VM()
+        neighborslib.install(vm)
+        neighborslib.set_neighbors(vm, {4: (distance_cm, 2.5, 0.0)})   # the follower, behind
+        agent._hold(vm, [])
+        return devices.wheels.motion()
+
+    assert hold_beside(25.0, in_zone=False) != (0.0, 0.0)    # at home: edges away
+    assert hold_beside(25.0, in_zone=True) == (0.0, 0.0)     # at the source: stays put
+    assert hold_beside(15.0, in_zone=True) != (0.0, 0.0)     # unless pressed closer still
