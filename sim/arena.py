@@ -122,11 +122,15 @@ def _walk(neighbours: list[list[int]], first: int) -> np.ndarray:
     return np.flatnonzero(np.frombuffer(bytes(seen), dtype=np.uint8))
 
 
-def nearest_free_cell(grid: np.ndarray, start: tuple[int, int], clearance: int = 0) -> tuple[int, int]:
-    """The free cell nearest to ``start`` (ix, iy) whose ``clearance``-cell neighbourhood is free too."""
+def nearest_free_cell(grid: np.ndarray, start: tuple[int, int], clearance: int = 0,
+                      allowed: np.ndarray | None = None) -> tuple[int, int]:
+    """The free cell nearest to ``start`` (ix, iy) whose ``clearance``-cell neighbourhood is
+    free too (and which ``allowed`` marks, if given and any such cell is)."""
     rows, cols = grid.shape
     blocked = _grown(grid, clearance) if clearance > 0 else grid
-    free = np.argwhere(~blocked)
+    free = np.argwhere(~blocked & allowed) if allowed is not None else np.empty((0, 2), dtype=np.int64)
+    if len(free) == 0:
+        free = np.argwhere(~blocked)
     if len(free) == 0:
         free = np.argwhere(~grid)
         if len(free) == 0:
@@ -165,6 +169,14 @@ def target_angles(n: int, corner: int = 0) -> list[float]:
     return angles[:n]
 
 
+# A robot's body (the Khepera IV's radius, sim/robots.py): a passage counts as one where
+# free space is left once obstacles grow by this, about 0.3 m wide or more.
+BODY_RADIUS_M = 0.0704
+# Home must lead to at least this share of the free space through such passages.
+HOME_REACH_SHARE = 0.5
+HOME_TRIES = 20
+
+
 def finish(grid: np.ndarray, cell_m: float, name: str, home: tuple[float, float] | None = None,
            n_targets: int = 1, target_angles_deg: list[float] | None = None, target_margin_m: float = 1.0,
            cylinders: list | None = None) -> Arena:
@@ -173,19 +185,44 @@ def finish(grid: np.ndarray, cell_m: float, name: str, home: tuple[float, float]
     size = grid.shape[1] * cell_m
     clearance = max(1, int(math.ceil(0.25 / cell_m)))
     hx, hy = home if home is not None else (size / 2, size / 2)
-    home_cell = nearest_free_cell(grid, (int(hx / cell_m), int(hy / cell_m)), clearance)
+    body = _grown(grid, max(1, int(math.ceil(BODY_RADIUS_M / cell_m))))
+    home_cell, passable = _home_in_the_open(grid, body, (int(hx / cell_m), int(hy / cell_m)), clearance)
     reach = reachable_from(grid, home_cell)
     grid = grid | ~reach  # unreachable pockets become obstacles
     home_xy = ((home_cell[0] + 0.5) * cell_m, (home_cell[1] + 0.5) * cell_m)
     arena = Arena(grid, cell_m, name, home_xy, cylinders=cylinders or [])
     angles = target_angles_deg if target_angles_deg is not None else target_angles(n_targets)
-    arena.targets = [place_target(arena, a, target_margin_m) for a in angles]
+    arena.targets = [place_target(arena, a, target_margin_m, passable) for a in angles]
     return arena
 
 
-def place_target(arena: Arena, angle_deg: float, margin_m: float) -> tuple[float, float]:
+def _home_in_the_open(grid: np.ndarray, body: np.ndarray, wanted: tuple[int, int],
+                      clearance: int) -> tuple[tuple[int, int], np.ndarray]:
+    """The free cell with ``clearance`` nearest ``wanted`` from which a robot's body can reach
+    most of the free space, and the cells it can reach from there. On the MovingAI street
+    map London_0 tiled 2x2, the cell nearest the centre lay in a pocket between buildings
+    whose ways out were 23 cm wide: a worker starting there never got out of it. Almost
+    everywhere the nearest cell is already in the open, and home does not move."""
+    free_cells = int((~body).sum())
+    first = cell = nearest_free_cell(grid, wanted, clearance)
+    excluded = np.zeros_like(grid)
+    for _ in range(HOME_TRIES):
+        passable = reachable_from(body, cell)
+        if passable.sum() >= HOME_REACH_SHARE * free_cells:
+            return cell, passable
+        excluded |= _grown(passable, clearance)       # a pocket: look beyond it and its margin
+        excluded[cell[1], cell[0]] = True
+        if (grid | excluded).all():
+            break
+        cell = nearest_free_cell(grid | excluded, wanted, clearance)
+    return first, reachable_from(body, first)      # no open region that large: as before
+
+
+def place_target(arena: Arena, angle_deg: float, margin_m: float,
+                 passable: np.ndarray | None = None) -> tuple[float, float]:
     """Where the ray from the centre at this bearing meets the border (inset by a margin),
-    moved to the nearest reachable free cell."""
+    moved to the nearest reachable free cell (one a robot's body can reach from home, when
+    ``passable`` marks those)."""
     size = arena.size_m
     cx = cy = size / 2
     a = math.radians(angle_deg)
@@ -194,5 +231,5 @@ def place_target(arena: Arena, angle_deg: float, margin_m: float) -> tuple[float
     t = min(half / abs(dx) if abs(dx) > 1e-9 else math.inf, half / abs(dy) if abs(dy) > 1e-9 else math.inf)
     x, y = cx + t * dx, cy + t * dy
     clearance = max(1, int(math.ceil(0.25 / arena.cell_m)))
-    ix, iy = nearest_free_cell(arena.grid, arena.cell_of(x, y), clearance)
+    ix, iy = nearest_free_cell(arena.grid, arena.cell_of(x, y), clearance, allowed=passable)
     return arena.centre_of(ix, iy)

@@ -120,6 +120,30 @@ def test_home_at_centre_and_targets_on_the_border_at_the_papers_angles():
     assert target_angles(8)[4:] == [45.0, 135.0, 225.0, 315.0]
 
 
+def test_home_leaves_a_pocket_whose_ways_out_are_narrower_than_a_robot():
+    """A 20 m arena whose centre lies in a 3 m box of walls with one 0.2 m gap (a robot is
+    0.14 m across: the MovingAI map London_0 tiled 2x2 had such a pocket at its centre, and
+    a worker that started in it never got out). Home moves to the open beside it; a target
+    sealed off the same way is placed where robots can reach."""
+    from buzzpy.sim.arena import finish
+    cell = 0.1
+    grid = np.zeros((200, 200), dtype=bool)
+    grid[85, 85:116] = grid[115, 85:116] = True        # the box round the centre (8.5-11.5 m)
+    grid[85:116, 85] = grid[85:116, 115] = True
+    grid[115, 99:101] = False                          # its only gap: two cells, 0.2 m
+    grid[170, 160:200] = grid[160:200, 170] = True     # the corner a target goes to ...
+    grid[170, 184:186] = False                         # ... behind another 0.2 m gap
+    arena = finish(grid, cell, "pocket", n_targets=1)
+    hx, hy = arena.home
+    assert not (8.5 <= hx <= 11.5 and 8.5 <= hy <= 11.5)            # out of the box
+    assert math.hypot(hx - 10, hy - 10) < 2.5                        # and still near the centre
+    tx, ty = arena.targets[0]
+    assert not (tx > 17 and ty > 17)                                 # not in the sealed corner
+    open_home = finish(np.zeros((200, 200), dtype=bool), cell, "open", n_targets=1)
+    assert np.allclose(open_home.home, (10.05, 10.05))               # in the open, home stays put
+    assert open_home.targets[0][0] > 18 and open_home.targets[0][1] > 18
+
+
 def test_unknown_arena_kind_is_a_clear_error():
     with pytest.raises(ValueError, match="unknown arena 'moon'"):
         build(ArenaSpec("moon", 30))
