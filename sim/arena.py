@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from buzzpy.sim.robots import RADIUS_M
+
 
 @dataclass
 class Arena:
@@ -169,9 +171,8 @@ def target_angles(n: int, corner: int = 0) -> list[float]:
     return angles[:n]
 
 
-# A robot's body (the Khepera IV's radius, sim/robots.py): a passage counts as one where
-# free space is left once obstacles grow by this, about 0.3 m wide or more.
-BODY_RADIUS_M = 0.0704
+# A passage is one where free space is left once obstacles grow by a robot's radius (one
+# cell of the MovingAI maps at 0.12 m): about 0.3 m wide or more.
 # Home must lead to at least this share of the free space through such passages.
 HOME_REACH_SHARE = 0.5
 HOME_TRIES = 20
@@ -185,7 +186,7 @@ def finish(grid: np.ndarray, cell_m: float, name: str, home: tuple[float, float]
     size = grid.shape[1] * cell_m
     clearance = max(1, int(math.ceil(0.25 / cell_m)))
     hx, hy = home if home is not None else (size / 2, size / 2)
-    body = _grown(grid, max(1, int(math.ceil(BODY_RADIUS_M / cell_m))))
+    body = _grown(grid, max(1, int(math.ceil(RADIUS_M / cell_m))))
     home_cell, passable = _home_in_the_open(grid, body, (int(hx / cell_m), int(hy / cell_m)), clearance)
     reach = reachable_from(grid, home_cell)
     grid = grid | ~reach  # unreachable pockets become obstacles

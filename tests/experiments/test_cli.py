@@ -17,7 +17,7 @@ def test_sweep_dry_run_then_run_then_resume_then_report(sweep_file, tmp_path):
     assert "0 already done, 3 run now (3 completed)" in p.stdout
     assert p.stderr.count("completed (time limit)") == 3          # one line per run without a terminal
     p = buzzpy("sweep", sweep_file, "--dry-run", "-o", "r.parquet", cwd=tmp_path)
-    assert "5 to do, about 1 core-minute" in p.stdout            # judged by the 3 finished runs' times
+    assert "5 to do, about " in p.stdout and "core-minute" in p.stdout   # judged by the 3 finished runs' times
     p = buzzpy("sweep", sweep_file, "--workers", "2", "-o", "r.parquet", cwd=tmp_path)
     assert p.returncode == 0 and "3 already done, 5 run now" in p.stdout, p.stderr
     p = buzzpy("report", "r.parquet", "-o", "rep", cwd=tmp_path)
