@@ -284,3 +284,38 @@ def test_the_part_of_a_chain_left_out_of_hearing_turns_round_behind_its_guide():
     assert g[left_out]["parent"] == by_slot[6]
     assert {w: g[w]["parent"] for w in ahead} == parents_ahead           # the chain ahead goes on
     assert all(g[w]["reversed_at"] < 0 for w in ahead)
+
+
+def test_a_guide_stranded_in_a_turned_chain_leads_on_to_the_target_itself():
+    """In a maze, the parent of a guide in a chain that had turned round went on out of
+    hearing; the guide, and the guide and workers behind it, waited at the end of its trail
+    for the rest of the mission. Now a guide so stranded leads the robots behind it to the
+    target; a worker, which has no map, still waits."""
+    stand_ins = Stand_ins()
+    stand_ins.go_to_calls = -10 ** 6                  # never arrives
+    silent = 50                                        # a parent nobody hears
+
+    def setup(robot):
+        stand_ins.for_robot(robot)
+        robot.vm.set_global("workers_needed", 2)
+        robot.vm.register("follow", lambda rid, stop, speed=None: None if rid == silent else 60.0)
+
+    h = graph_harness(compile_file(str(MISSION)), 3, "full", seed=3, setup=setup)
+    h.run(400)                                         # guide 0 leads a chain of robots 1 and 2
+    g = {rid: r.vm.globals for rid, r in h.robots.items()}
+    assert g[0]["state"] == "lead"
+    h.robots[1].vm.set_global("robot_type", "guide")   # robot 1 now a guide in the chain's middle
+    h.robots[1].vm.set_global("is_guide", 1)
+    for rid in (1, 2):                                 # both turned round once, then lost their parent
+        vm = h.robots[rid].vm
+        vm.set_global("parent", silent)
+        vm.set_global("grand", -1)
+        vm.set_global("reversed_at", g[rid]["t"])
+        vm.set_global("parent_seen", g[rid]["t"])
+    leader_timeout = g[1]["LEADER_TIMEOUT"]
+    h.run(leader_timeout - 5)
+    assert g[1]["state"] == "committed" and g[2]["state"] == "committed"    # not before the timeout
+    h.run(20)
+    assert h.errors == []
+    assert g[1]["state"] == "lead" and g[1]["leader"] == 1 and g[1]["parent"] == -1
+    assert g[2]["state"] == "committed" and g[2]["parent"] == silent       # a worker waits
