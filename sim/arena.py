@@ -130,8 +130,8 @@ def nearest_free_cell(grid: np.ndarray, start: tuple[int, int], clearance: int =
     free too (and which ``allowed`` marks, if given and any such cell is)."""
     rows, cols = grid.shape
     blocked = _grown(grid, clearance) if clearance > 0 else grid
-    free = np.argwhere(~blocked & allowed) if allowed is not None else np.empty((0, 2), dtype=np.int64)
-    if len(free) == 0:
+    free = np.argwhere(~blocked & allowed) if allowed is not None else None
+    if free is None or len(free) == 0:
         free = np.argwhere(~blocked)
     if len(free) == 0:
         free = np.argwhere(~grid)
@@ -205,10 +205,11 @@ def _home_in_the_open(grid: np.ndarray, body: np.ndarray, wanted: tuple[int, int
     whose ways out were 23 cm wide: a worker starting there never got out of it. Almost
     everywhere the nearest cell is already in the open, and home does not move."""
     free_cells = int((~body).sum())
-    first = cell = nearest_free_cell(grid, wanted, clearance)
+    cell = nearest_free_cell(grid, wanted, clearance)
+    first = (cell, reachable_from(body, cell))
+    passable = first[1]
     excluded = np.zeros_like(grid)
     for _ in range(HOME_TRIES):
-        passable = reachable_from(body, cell)
         if passable.sum() >= HOME_REACH_SHARE * free_cells:
             return cell, passable
         excluded |= _grown(passable, clearance)       # a pocket: look beyond it and its margin
@@ -216,7 +217,8 @@ def _home_in_the_open(grid: np.ndarray, body: np.ndarray, wanted: tuple[int, int
         if (grid | excluded).all():
             break
         cell = nearest_free_cell(grid | excluded, wanted, clearance)
-    return first, reachable_from(body, first)      # no open region that large: as before
+        passable = reachable_from(body, cell)
+    return first      # no open region that large: home where it always was
 
 
 def place_target(arena: Arena, angle_deg: float, margin_m: float,

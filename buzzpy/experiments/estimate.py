@@ -14,6 +14,8 @@ from collections import defaultdict
 from dataclasses import dataclass
 from statistics import fmean
 
+from buzzpy.experiments.task import point_columns
+
 
 @dataclass
 class Estimate:
@@ -59,10 +61,6 @@ def _point_text(point) -> str:
     return point if isinstance(point, str) else json.dumps(point, sort_keys=True)
 
 
-def _size(run) -> float:
-    return float(run.scenario.get("arena", {}).get("size_m", 30))
-
-
 def estimate(runs: list, rows: list[dict], done: set[str]) -> dict[str, Estimate]:
     """Per series, the runs of ``runs`` not in ``done`` and their expected cost, from the
     wall times of ``rows`` (a results file's rows)."""
@@ -79,7 +77,9 @@ def estimate(runs: list, rows: list[dict], done: set[str]) -> dict[str, Estimate
         est = out.setdefault(run.series, Estimate())
         if run.run_id in done:
             continue
-        like = by_point.get((run.series, _point_text(run.point))) or by_size.get((run.series, _size(run)))
+        columns = point_columns(run)      # what the run's row will say: the same keys as ``rows``'
+        like = (by_point.get((run.series, _point_text(columns["point"])))
+                or by_size.get((run.series, columns["size_m"])))
         est.add(fmean(like) if like else None)
     return out
 
