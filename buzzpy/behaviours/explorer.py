@@ -286,7 +286,12 @@ class Explorer:
             return 0.0, 0.0, True
         resumed = t - self._last_go > 1.0
         self._last_go = t
-        left = self._remaining(x, y) if self.path and self.destination == dest else d
+        # Progress is measured along the planned way, never against the straight line: in a
+        # maze the way home is often four times the crow's distance, and a guide that compared
+        # the two saw no progress for ten seconds, closed the corridor ahead of it as a
+        # squeeze and turned on the spot (MovingAI maze 0 with 10 guides: four guides, 800 s).
+        # With no way planned yet, the first plan sets the mark.
+        left = self._remaining(x, y) if self.path and self.destination == dest else math.inf
         if self.destination != dest or resumed:
             self._go_progress = (left, t)      # a new destination, or resuming after a pause
         elif left < self._go_progress[0] - 0.2:

@@ -240,3 +240,21 @@ def test_home_is_never_behind_a_mapped_wall():
     _, _, arrived = ex.go_to_step(3.6, 1.5, 0.0, 1.0, (3.5, 1.0), [9.0] * 8, tolerance_m=2.0,
                                   tolerance_needs_sight=True)
     assert arrived
+
+
+def test_a_guide_making_way_round_a_wall_is_not_stalled():
+    """Progress toward a destination is measured along the way planned, not the straight
+    line: behind a wall the way is several times longer, and a guide that compared the two
+    closed the corridor ahead of it as a squeeze after ten seconds of steady driving."""
+    ex = _corridor_explorer()
+    x, y, dest = 2.5, 1.0, (3.5, 1.0)        # 1 m apart, the wall between: about 7 m round it
+    t, dt, speed = 0.0, 0.1, 0.4
+    while t < 15.0:
+        _, _, arrived = ex.go_to_step(x, y, 0.0, t, dest, [9.0] * 8)
+        assert not arrived and ex.closed == [], f"stalled at {t:.1f} s, at ({x:.2f}, {y:.2f})"
+        wx, wy = ex.path[0]
+        step = min(speed * dt, math.hypot(wx - x, wy - y))
+        heading = math.atan2(wy - y, wx - x)
+        x, y = x + step * math.cos(heading), y + step * math.sin(heading)
+        t += dt
+    assert x > 3.2                            # round the wall's end, on the far side
