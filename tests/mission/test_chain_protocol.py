@@ -319,3 +319,34 @@ def test_a_guide_stranded_in_a_turned_chain_leads_on_to_the_target_itself():
     assert h.errors == []
     assert g[1]["state"] == "lead" and g[1]["leader"] == 1 and g[1]["parent"] == -1
     assert g[2]["state"] == "committed" and g[2]["parent"] == silent       # a worker waits
+
+
+def test_once_the_leader_has_arrived_members_outside_the_zone_close_up_too():
+    """At the chain's spacing the tail of a chain whose leader stopped short of the source
+    stood still just outside the zone (the last worker 5.1 m from the source, the zone 5 m)."""
+    stand_ins = Stand_ins()
+    stops: dict[int, float] = {}
+
+    def recording(robot):
+        stand_ins.for_robot(robot)
+        rid = robot.rid
+
+        def follow(parent, stop, speed=None):
+            stops[rid] = stop
+            return 60.0
+        robot.vm.register("follow", follow)
+
+    harness = graph_harness(compile_file(str(MISSION)), 1 + N_WORKERS, "full", seed=3, setup=recording)
+    leader = harness.robots[0].vm.globals
+    while leader["state"] != "lead":
+        harness.run(1)
+    harness.run(5)
+    cleanup_cm, follow_cm = leader["CLEANUP_CM"], leader["FOLLOW_CM"]
+    assert leader["arrived"] == 0 and set(stops.values()) == {follow_cm}     # on the way: the chain's spacing
+    harness.run(60)
+    assert leader["arrived"] == 1 and harness.errors == []
+    stops.clear()
+    harness.run(3)
+    workers = [rid for rid in harness.robots if rid != 0]
+    # the workers detect nothing (outside the zone), yet close up behind the arrived leader
+    assert sorted(stops) == workers and set(stops.values()) == {cleanup_cm}
