@@ -186,10 +186,14 @@ class MissionAgent:
         return [(e.d["distance"] / 100.0, e.d["azimuth"]) for e in poses.d.values()
                 if isinstance(e, Table)] if poses is not None else []
 
-    def _make_way(self, vm) -> None:
+    def _make_way(self, vm, spacing_m: float = math.inf) -> None:
         """Stay put, but edge away from a neighbour that comes too close (give way); in a
-        radiation zone, only from one closer than a closed-up chain's spacing."""
-        in_zone = self.devices.radiation.read()[0]
+        radiation zone, or when keeping closer to its parent than the give-way distance
+        (``spacing_m``: a chain closed up behind its arrived leader), only from one closer
+        than a closed-up chain's spacing: else each member would edge away from the
+        follower closed up behind it, and the crowd would creep on."""
+        closed_up = spacing_m < self.config.give_way.radius_m
+        in_zone = closed_up or self.devices.radiation.read()[0]
         params = self.give_way_in_zone if in_zone else self.config.give_way
         self._drive(*give_way(self._around(vm), self._near(), params))
 
@@ -254,7 +258,7 @@ class MissionAgent:
         speed = _optional_speed(args)
         self.trail.observe(other, distance, azimuth)
         if distance <= stop:
-            self._make_way(vm)    # close enough: wait, out of the parent's way
+            self._make_way(vm, stop)    # close enough: wait, out of the parent's way
         else:
             self._drive(*self._along_trail(vm, distance, azimuth, stop, speed))
         return f32(distance * 100.0)

@@ -173,3 +173,28 @@ def test_in_a_radiation_zone_a_closed_up_chain_does_not_push_itself_along():
     assert hold_beside(25.0, in_zone=False) != (0.0, 0.0)    # at home: edges away
     assert hold_beside(25.0, in_zone=True) == (0.0, 0.0)     # at the source: stays put
     assert hold_beside(15.0, in_zone=True) != (0.0, 0.0)     # unless pressed closer still
+
+
+def test_a_chain_closed_up_behind_its_arrived_leader_does_not_push_itself_along():
+    """Behind an arrived leader the whole chain closes up to 25 cm, outside the zone too; a
+    member holding there gives way only as it would in the zone, or the tail would creep
+    off (an acceptance forest: 9 workers at the source, then 5)."""
+    from buzzpy.behaviours.agent import MissionAgent, MissionConfig
+    from buzzpy.stdlib import neighborslib
+    from buzzpy.vm.api import VM
+    from tests.unit.test_host_contract import worker_devices
+
+    def wait_behind_parent(spacing_cm: float) -> tuple[float, float]:
+        devices = worker_devices()
+        devices.proximity.readings = [math.inf] * 8
+        devices.radiation.radiation = (False, 0.0)               # outside the zone
+        agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
+        vm = VM()
+        neighborslib.install(vm)
+        # the parent 22 cm ahead, the follower 25 cm behind
+        neighborslib.set_neighbors(vm, {2: (22.0, 0.0, 0.0), 4: (25.0, 2.5, 0.0)})
+        agent._follow(vm, [None, 2, spacing_cm])
+        return devices.wheels.motion()
+
+    assert wait_behind_parent(25.0) == (0.0, 0.0)     # closed up: stays put
+    assert wait_behind_parent(70.0) != (0.0, 0.0)     # at the chain's spacing: edges away
