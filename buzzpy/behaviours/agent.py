@@ -192,9 +192,8 @@ class MissionAgent:
         (``spacing_m``: a chain closed up behind its arrived leader), only from one closer
         than a closed-up chain's spacing: else each member would edge away from the
         follower closed up behind it, and the crowd would creep on."""
-        closed_up = spacing_m < self.config.give_way.radius_m
-        in_zone = closed_up or self.devices.radiation.read()[0]
-        params = self.give_way_in_zone if in_zone else self.config.give_way
+        closed_up = spacing_m < self.config.give_way.radius_m or self.devices.radiation.read()[0]
+        params = self.give_way_in_zone if closed_up else self.config.give_way
         self._drive(*give_way(self._around(vm), self._near(), params))
 
     def _sighted(self, vm, args):
