@@ -95,7 +95,7 @@ class MissionAgent:
         devices.need(*(GUIDE_DEVICES if config.role == "guide" else WORKER_DEVICES))
         self.config = config
         self.devices = devices
-        self.give_way_in_zone = replace(config.give_way, radius_m=config.give_way.zone_radius_m)
+        self.give_way_closed_up = replace(config.give_way, radius_m=config.give_way.zone_radius_m)   # in a zone, or closed up
         self.peers = peers or NoPeers()
         self.seeker = RadiationSeeker(rng=random.Random(config.seed * 7919 + config.rid))
         self.follower = SGBA(preferred_rad=0.0, params=SGBAParams(   # bug-style steering toward a neighbour
@@ -193,7 +193,7 @@ class MissionAgent:
         than a closed-up chain's spacing: else each member would edge away from the
         follower closed up behind it, and the crowd would creep on."""
         closed_up = spacing_m < self.config.give_way.radius_m or self.devices.radiation.read()[0]
-        params = self.give_way_in_zone if closed_up else self.config.give_way
+        params = self.give_way_closed_up if closed_up else self.config.give_way
         self._drive(*give_way(self._around(vm), self._near(), params))
 
     def _sighted(self, vm, args):

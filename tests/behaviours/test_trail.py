@@ -149,24 +149,31 @@ def test_a_follower_held_up_by_a_robot_waits_instead_of_going_round():
     assert agent.trail.stuck_rounds >= 2       # pinned all along, and it waited
 
 
-def test_in_a_radiation_zone_a_closed_up_chain_does_not_push_itself_along():
-    """A chain closes up to 25 cm at the source. Giving way to anyone within 40 cm there, every
-    member edged away from the follower behind it, which came after it: on a 60 m street map
-    the crowd crept out of the zone over hours. In the zone a holding robot gives way only to
-    a neighbour nearer than that spacing."""
+def _waiting_worker(neighbours: dict, in_zone: bool):
+    """A worker with nothing but its neighbours around (range cm, bearing, elevation, by id),
+    inside or outside a radiation zone: its agent, VM and devices."""
     from buzzpy.behaviours.agent import MissionAgent, MissionConfig
     from buzzpy.stdlib import neighborslib
     from buzzpy.vm.api import VM
     from tests.unit.test_host_contract import worker_devices
 
+    devices = worker_devices()
+    devices.proximity.readings = [math.inf] * 8        # nothing but the other robots around
+    devices.radiation.radiation = (in_zone, 0.5 if in_zone else 0.0)
+    agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
+    vm = VM()
+    neighborslib.install(vm)
+    neighborslib.set_neighbors(vm, neighbours)
+    return agent, vm, devices
+
+
+def test_in_a_radiation_zone_a_closed_up_chain_does_not_push_itself_along():
+    """A chain closes up to 25 cm at the source. Giving way to anyone within 40 cm there, every
+    member edged away from the follower behind it, which came after it: on a 60 m street map
+    the crowd crept out of the zone over hours. In the zone a holding robot gives way only to
+    a neighbour nearer than that spacing."""
     def hold_beside(distance_cm: float, in_zone: bool) -> tuple[float, float]:
-        devices = worker_devices()
-        devices.proximity.readings = [math.inf] * 8        # nothing but the other robot around
-        devices.radiation.radiation = (in_zone, 0.5 if in_zone else 0.0)
-        agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
-        vm = VM()
-        neighborslib.install(vm)
-        neighborslib.set_neighbors(vm, {4: (distance_cm, 2.5, 0.0)})   # the follower, behind
+        agent, vm, devices = _waiting_worker({4: (distance_cm, 2.5, 0.0)}, in_zone)   # the follower, behind
         agent._hold(vm, [])
         return devices.wheels.motion()
 
@@ -179,20 +186,9 @@ def test_a_chain_closed_up_behind_its_arrived_leader_does_not_push_itself_along(
     """Behind an arrived leader the whole chain closes up to 25 cm, outside the zone too; a
     member holding there gives way only as it would in the zone, or the tail would creep
     off (an acceptance forest: 9 workers at the source, then 5)."""
-    from buzzpy.behaviours.agent import MissionAgent, MissionConfig
-    from buzzpy.stdlib import neighborslib
-    from buzzpy.vm.api import VM
-    from tests.unit.test_host_contract import worker_devices
-
     def wait_behind_parent(spacing_cm: float) -> tuple[float, float]:
-        devices = worker_devices()
-        devices.proximity.readings = [math.inf] * 8
-        devices.radiation.radiation = (False, 0.0)               # outside the zone
-        agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
-        vm = VM()
-        neighborslib.install(vm)
-        # the parent 22 cm ahead, the follower 25 cm behind
-        neighborslib.set_neighbors(vm, {2: (22.0, 0.0, 0.0), 4: (25.0, 2.5, 0.0)})
+        # outside the zone, the parent 22 cm ahead, the follower 25 cm behind
+        agent, vm, devices = _waiting_worker({2: (22.0, 0.0, 0.0), 4: (25.0, 2.5, 0.0)}, in_zone=False)
         agent._follow(vm, [None, 2, spacing_cm])
         return devices.wheels.motion()
 
