@@ -221,6 +221,21 @@ def _home_in_the_open(grid: np.ndarray, body: np.ndarray, wanted: tuple[int, int
     return first      # no open region that large: home where it always was
 
 
+def way_m(arena: Arena, start: tuple[float, float], goal: tuple[float, float]) -> float | None:
+    """The length of the shortest way a robot's body can drive from ``start`` to ``goal`` on
+    the true map (8-connected cells, no corner cutting), or None when there is none.
+
+    Times are comparable across maps only against this: from home to a corner, a 30 m
+    MovingAI maze's way is 35 to 190 m where a street map's is 20 to 30 m, and a chain walks
+    all of it."""
+    from buzzpy.behaviours.planning import astar_field, inflate
+    body = inflate(arena.grid, max(1, int(math.ceil(RADIUS_M / arena.cell_m))))
+    goal_cell = arena.cell_of(*goal)
+    body[goal_cell[1], goal_cell[0]] = False
+    cost = astar_field(body, arena.cell_of(*start), goal_cell)[goal_cell[1], goal_cell[0]]
+    return float(cost * arena.cell_m) if math.isfinite(cost) else None
+
+
 def place_target(arena: Arena, angle_deg: float, margin_m: float,
                  passable: np.ndarray | None = None) -> tuple[float, float]:
     """Where the ray from the centre at this bearing meets the border (inset by a margin),

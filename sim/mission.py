@@ -15,6 +15,7 @@ import numpy as np
 
 from buzzpy.behaviours.agent import MissionAgent, MissionConfig
 from buzzpy.behaviours.give_way import GiveWayParams
+from buzzpy.sim.arena import way_m
 from buzzpy.sim.runner import Outcome
 
 STRATEGIES = ("hierarchical", "egalitarian", "heterogeneous")   # scripts/mission.bzz's params.strategy
@@ -170,8 +171,10 @@ class MissionHost:
         counts = self.workers_in_zone(world)
         first = self.first_detection.time_s
         guides = {rid: a for rid, a in self.agents.items() if a.explorer is not None}
+        ways = [way_m(world.arena, world.arena.home, t) for t in world.arena.targets]
         return {"first_detection_s": None if first is None else round(first, 1), "first_detection_by": self.first_detection.by,
                 "target_done_s": {k: round(v, 1) for k, v in sorted(self.done_at.items())},
+                "target_way_m": [None if w is None else round(w, 2) for w in ways],
                 "workers_at_targets": counts, "most_workers_at_targets": list(self.most_in_zone),
                 "map_cells_exchanged": self.channel.cells_sent if self.channel else 0,
                 "guide_map_known": {rid: round(float(a.explorer.grid.known().mean()), 3) for rid, a in guides.items()}}

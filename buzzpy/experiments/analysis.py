@@ -73,8 +73,22 @@ def summary(df: pd.DataFrame, by: list[str] | None = None) -> pd.DataFrame:
                      "explored_area": float(group["explored_area"].mean()),
                      "first_detection_s": _mean_or_none(group["first_detection_s"]),
                      "neighbour_distance_m": _mean_or_none(group["mean_neighbour_distance_m"]),
-                     "robot_cost": float(group["robot_cost"].mean())})
+                     "robot_cost": float(group["robot_cost"].mean()),
+                     **_way_columns(group, done)})
     return pd.DataFrame(rows)
+
+
+def _way_columns(group: pd.DataFrame, done: pd.DataFrame) -> dict:
+    """The mean shortest way from home to the target, and the successful runs' mean time per
+    metre of it: a maze's way is three to eight times a street map's, so the times of
+    different maps (and seeds) compare only per metre. Rows made before runs recorded the
+    way have none."""
+    if "target_way_m" not in group:
+        return {}
+    ways = group["target_way_m"].dropna()
+    per_metre = (done["mission_time_s"] / done["target_way_m"]).dropna() if len(done) else pd.Series(dtype=float)
+    return {"target_way_m": float(ways.mean()) if len(ways) else None,
+            "time_per_way_s_per_m": float(per_metre.mean()) if len(per_metre) else None}
 
 
 def errors(df: pd.DataFrame) -> pd.DataFrame:

@@ -53,10 +53,18 @@ def row_from_record(run, record: dict, program: Program | None = None) -> dict:
             "robot_cost": int(m.get("robot_cost", sum(r["cost"] for r in record["robots"]))),
             "target_done_s": {str(k): float(v) for k, v in (m.get("target_done_s") or {}).items()},
             "workers_at_targets": [int(v) for v in m.get("workers_at_targets", [])],
+            "target_way_m": _mean_way(m.get("target_way_m")),
             "bytes_sent": int(record["traffic"]["bytes_sent"]),
             "robot_errors": sum(1 for r in record["robots"] if r["error"]),
             "wall_time_s": float(record["wall_time_s"]), "host": socket.gethostname(),
             **provenance.describe(program)}
+
+
+def _mean_way(ways: list | None) -> float | None:
+    """One number per run for the shortest ways from home to the targets: their mean (a
+    single target's way, in the paper's main series); None when no target can be reached."""
+    found = [float(w) for w in ways or () if w is not None]
+    return sum(found) / len(found) if found else None
 
 
 def error_row(run, message: str, program: Program | None = None) -> dict:
@@ -65,7 +73,7 @@ def error_row(run, message: str, program: Program | None = None) -> dict:
             "mission_time_s": None, "normalised_time": None, "first_detection_s": None, "explored_area": None,
             "explored_area_fine": None, "coverage_window_s": None, "coverage_increments": [], "mean_neighbour_distance_m": None,
             "mean_neighbour_count": None, "robot_cost": None, "target_done_s": {}, "workers_at_targets": [],
-            "bytes_sent": None, "robot_errors": None, "wall_time_s": None, "host": socket.gethostname(),
+            "target_way_m": None, "bytes_sent": None, "robot_errors": None, "wall_time_s": None, "host": socket.gethostname(),
             **provenance.describe(program)}
 
 

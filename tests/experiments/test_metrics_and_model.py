@@ -82,3 +82,20 @@ def test_run_records_carry_the_metrics(tmp_path):
     assert 0 < m["explored_area"] < 1
     assert sum(m["coverage_increments"]) == pytest.approx(m["explored_area"], abs=1e-3)
     assert m["mean_neighbour_count"] > 0 and 0 < m["mean_neighbour_distance_m"] <= 10
+
+
+def test_a_mission_records_the_way_home_to_each_target():
+    """The shortest drivable way, which the sweep's rows carry for comparing maps per metre."""
+    from buzzpy.experiments.sweep import Run
+    from buzzpy.experiments.task import row_from_record
+    from buzzpy.sim.runner import run_scenario
+    from buzzpy.sim.scenario import Scenario
+    from tests.conftest import REPO
+    spec = {"script": str(REPO / "scripts" / "mission.bzz"), "time_limit_s": 1,
+            "arena": {"kind": "empty", "size_m": 30}, "robots": {"guides": 1, "workers": 1}}
+    record = run_scenario(Scenario.from_dict(spec), log=lambda *_: None)
+    (way,) = record["metrics"]["target_way_m"]
+    straight = math.dist(record["arena"]["home"], record["arena"]["targets"][0])
+    assert straight <= way < straight * 1.05                 # an empty arena: the straight line, in cells
+    row = row_from_record(Run("r", "s", 0, {}, spec), record)
+    assert row["target_way_m"] == pytest.approx(way)

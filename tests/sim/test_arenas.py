@@ -144,6 +144,22 @@ def test_home_leaves_a_pocket_whose_ways_out_are_narrower_than_a_robot():
     assert open_home.targets[0][0] > 18 and open_home.targets[0][1] > 18
 
 
+def test_the_way_to_a_target_goes_round_walls_and_through_gaps_a_robot_fits():
+    """A wall across a 10 m arena at x = 5 m, open only at its north end: the way from
+    (2, 2) to (8, 2) goes up and down again, about 16 m against 6 m in a straight line. A
+    gap narrower than a robot (0.14 m across) is no way at all."""
+    from buzzpy.sim.arena import Arena, way_m
+    cell = 0.1
+    grid = np.zeros((100, 100), dtype=bool)
+    grid[:90, 50] = True                                  # the wall, 9 m of 10 m
+    arena = Arena(grid, cell)
+    assert way_m(arena, (2, 2), (2, 8)) == pytest.approx(6.0, abs=0.15)          # same side: straight
+    assert 15.0 < way_m(arena, (2, 2), (8, 2)) < 17.0                            # round the wall's end
+    grid[90:, 50] = True
+    grid[95, 50] = False                                  # now only a 0.1 m slit
+    assert way_m(Arena(grid, cell), (2, 2), (8, 2)) is None
+
+
 def test_unknown_arena_kind_is_a_clear_error():
     with pytest.raises(ValueError, match="unknown arena 'moon'"):
         build(ArenaSpec("moon", 30))
