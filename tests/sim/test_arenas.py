@@ -158,6 +158,9 @@ def test_the_way_to_a_target_goes_round_walls_and_through_gaps_a_robot_fits():
     grid[90:, 50] = True
     grid[95, 50] = False                                  # now only a 0.1 m slit
     assert way_m(Arena(grid, cell), (2, 2), (8, 2)) is None
+    coarse = np.ones((5, 5), dtype=bool)                  # 1 m cells: a corridor one cell wide
+    coarse[2, :] = False
+    assert way_m(Arena(coarse, 1.0), (0.5, 2.5), (4.5, 2.5)) == pytest.approx(4.0)
 
 
 def test_unknown_arena_kind_is_a_clear_error():
