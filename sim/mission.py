@@ -96,6 +96,7 @@ class MissionHost:
         self.first_detection = Detection()
         self.done_at: dict[int, float] = {}
         self.most_in_zone: list[int] = []       # per target, the most workers in its zone at once
+        self.first_in_state: dict[str, float] = {}   # the script's states, when a robot first was in each
 
     # ------------------------------------------------------------ set-up
     def attach(self, world) -> None:
@@ -147,6 +148,7 @@ class MissionHost:
             return None
         counts = self.workers_in_zone(world)
         self.most_in_zone = [max(c, m) for c, m in zip(counts, self.most_in_zone or [0] * len(counts))]
+        self._note_states(world)
         for k, c in enumerate(counts):
             if c >= self.params.workers_needed and k not in self.done_at:
                 self.done_at[k] = world.time_s
@@ -155,6 +157,17 @@ class MissionHost:
         if world.steps >= int(round(world.scenario.time_limit_s * world.scenario.step_hz)) - 10:
             return Outcome("failure", self._failure_reason(world, counts))
         return None
+
+    def _note_states(self, world) -> None:
+        """When some robot was first seen (every second) in each of the script's states: where a
+        mission's time goes (search, the finder's way home, the quorum, the chain's walk) is
+        read off these. Reading a global changes nothing in the robot; a robot whose VM runs
+        elsewhere (hardware in the loop) has none here."""
+        for r in world.robots:
+            vm = getattr(r.robot, "vm", None)
+            state = vm.get_global("state") if vm is not None else None
+            if isinstance(state, str) and state not in self.first_in_state:
+                self.first_in_state[state] = round(world.time_s, 1)
 
     def _failure_reason(self, world, counts) -> str:
         if self.first_detection.time_s is None:
@@ -175,6 +188,7 @@ class MissionHost:
         return {"first_detection_s": None if first is None else round(first, 1), "first_detection_by": self.first_detection.by,
                 "target_done_s": {k: round(v, 1) for k, v in sorted(self.done_at.items())},
                 "target_way_m": [None if w is None else round(w, 2) for w in ways],
+                "first_in_state_s": dict(self.first_in_state),
                 "workers_at_targets": counts, "most_workers_at_targets": list(self.most_in_zone),
                 "map_cells_exchanged": self.channel.cells_sent if self.channel else 0,
                 "guide_map_known": {rid: round(float(a.explorer.grid.known().mean()), 3) for rid, a in guides.items()}}

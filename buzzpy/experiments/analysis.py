@@ -7,6 +7,8 @@ the strategy, so the summaries leave them out and count them apart.
 """
 from __future__ import annotations
 
+import json
+
 import pandas as pd
 
 from buzzpy.experiments import model, paper
@@ -89,6 +91,47 @@ def _way_columns(group: pd.DataFrame, done: pd.DataFrame) -> dict:
     per_metre = (done["mission_time_s"] / done["target_way_m"]).dropna() if len(done) else pd.Series(dtype=float)
     return {"target_way_m": float(ways.mean()) if len(ways) else None,
             "time_per_way_s_per_m": float(per_metre.mean()) if len(per_metre) else None}
+
+
+# The mission's phases, each from the first robot's entering one of the script's states to
+# the next: the search (to the first detection), the finder's locating the source, way home
+# and quorum wait (to its recruiting, a state only a finder enters), the bidding for the
+# chain's slots (to the chain's leaving) and the chain's walk (to the end).
+PHASES = (("search_s", None, "locate"), ("home_s", "locate", "recruit"),
+          ("recruit_s", "recruit", "lead"), ("walk_s", "lead", None))
+
+
+def time_split(df: pd.DataFrame) -> pd.DataFrame:
+    """Per configuration, the successful runs' mean time in each of ``PHASES``: where time
+    against guides (C5) is won and lost. Only runs that recorded the script's states (and
+    went through all of them: control with guides) count."""
+    ok = valid(df)
+    if "first_in_state_s" not in ok:
+        return pd.DataFrame()
+    rows = []
+    for r in ok[ok["success"]].itertuples():
+        states = _as_dict(r.first_in_state_s)
+        split = {}
+        for name, start, end in PHASES:
+            t0 = 0.0 if start is None else states.get(start)
+            t1 = float(r.mission_time_s) if end is None else states.get(end)
+            split[name] = None if t0 is None or t1 is None else t1 - t0
+        if all(v is not None for v in split.values()):
+            rows.append({c: getattr(r, c) for c in config(df)} | split)
+    if not rows:
+        return pd.DataFrame()
+    table = pd.DataFrame(rows)
+    by = config(df)
+    out = table.groupby(by).mean().reset_index()
+    out.insert(len(by), "runs", table.groupby(by).size().to_numpy())
+    return out
+
+
+def _as_dict(value) -> dict:
+    """A dict column as the store keeps it (JSON text) or as a run made it."""
+    if isinstance(value, str):
+        return json.loads(value)
+    return dict(value) if value is not None else {}
 
 
 def errors(df: pd.DataFrame) -> pd.DataFrame:

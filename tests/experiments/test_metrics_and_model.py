@@ -84,7 +84,7 @@ def test_run_records_carry_the_metrics(tmp_path):
     assert m["mean_neighbour_count"] > 0 and 0 < m["mean_neighbour_distance_m"] <= 10
 
 
-def test_a_mission_records_the_way_home_to_each_target():
+def test_a_mission_records_the_way_home_to_each_target_and_its_states():
     """The shortest drivable way, which the sweep's rows carry for comparing maps per metre."""
     from buzzpy.experiments.sweep import Run
     from buzzpy.experiments.task import row_from_record
@@ -99,3 +99,5 @@ def test_a_mission_records_the_way_home_to_each_target():
     assert straight <= way < straight * 1.05                 # an empty arena: the straight line, in cells
     row = row_from_record(Run("r", "s", 0, {}, spec), record)
     assert row["target_way_m"] == pytest.approx(way)
+    # and when some robot was first in each of the script's states: a guide explores, a worker waits
+    assert row["first_in_state_s"] == {"explore": 1.0, "free": 1.0}

@@ -158,3 +158,26 @@ def test_times_compare_per_metre_of_the_way_home_to_the_target(tmp_path):
     assert maze.time_per_way_s_per_m == pytest.approx(8.0)          # only the successes' times
     urban = table[table.arena_kind == "urban"].iloc[0]
     assert pd.isna(urban.target_way_m) and pd.isna(urban.time_per_way_s_per_m)
+
+
+def test_the_time_splits_into_search_way_home_recruiting_and_the_chains_walk(tmp_path):
+    """From the first time some robot was in each of the script's states; a failed run and a
+    run without those states (egalitarian) stay out."""
+    states = {"explore": 1.0, "locate": 100.0, "homing": 110.0, "quorum": 160.0, "recruit": 180.0, "lead": 200.0}
+    rows = [{**row(1, "hierarchical", "urban", 30, 2, 10, True, 300), "first_in_state_s": states},
+            {**row(2, "hierarchical", "urban", 30, 2, 10, True, 400),
+             "first_in_state_s": {k: v + 20 for k, v in states.items()}},
+            {**row(3, "hierarchical", "urban", 30, 2, 10, False, 12000), "first_in_state_s": states},
+            {**row(4, "egalitarian", "urban", 30, 0, 16, True, 900), "first_in_state_s": {"search": 1.0}}]
+    path = str(tmp_path / "split.parquet")
+    store = ResultStore(path, flush_every_s=0)
+    for r in rows:
+        store.add(r)
+    store.flush()                                  # through the file: dict columns come back as JSON
+    split = analysis.time_split(analysis.load(path))
+    assert len(split) == 1
+    one = split.iloc[0]
+    assert one.runs == 2
+    assert (one.search_s, one.home_s, one.recruit_s) == (110.0, 80.0, 20.0)
+    assert one.walk_s == pytest.approx((100 + 180) / 2)
+    assert "## Where the time goes" in open(write_report(path, str(tmp_path / "out"))).read()

@@ -45,12 +45,13 @@ def test_a_timeout_says_how_many_workers_reached_the_zone_before_they_drifted_ou
 
     import numpy as np
 
+    from buzzpy.sim.arena import Arena
     from buzzpy.sim.mission import Detection, MissionHost
 
     host = MissionHost()
     host.first_detection = Detection(10.0, 0)
     robots = [SimpleNamespace(kind=SimpleNamespace(name="worker"), robot=SimpleNamespace(alive=True)) for _ in range(10)]
-    world = SimpleNamespace(steps=10, time_s=1.0, robots=robots, arena=SimpleNamespace(targets=[(0.0, 0.0)]),
+    world = SimpleNamespace(steps=10, time_s=1.0, robots=robots, arena=Arena(np.zeros((60, 60), dtype=bool), 1.0, targets=[(0.5, 0.5)]),
                             scenario=SimpleNamespace(time_limit_s=3.0, step_hz=10.0), poses=np.zeros((10, 3)))
     world.poses[6:, 0] = 50.0                               # six in the zone, four far away
     assert host.check(world) is None
