@@ -9,6 +9,8 @@ and metrics, which read the world's ground truth and are never seen by a robot.
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -97,6 +99,7 @@ class MissionHost:
         self.done_at: dict[int, float] = {}
         self.most_in_zone: list[int] = []       # per target, the most workers in its zone at once
         self.first_in_state: dict[str, float] = {}   # the script's states, when a robot first was in each
+        self.first_estimate: tuple[float, float] | None = None   # the first place a guide gave for a source
 
     # ------------------------------------------------------------ set-up
     def attach(self, world) -> None:
@@ -168,6 +171,17 @@ class MissionHost:
             state = vm.get_global("state") if vm is not None else None
             if isinstance(state, str) and state not in self.first_in_state:
                 self.first_in_state[state] = round(world.time_s, 1)
+        if self.first_estimate is None:
+            made = [a.estimates[0] for a in self.agents.values() if a.estimates]
+            self.first_estimate = made[0] if made else None
+
+    def _estimate_error(self, world) -> float | None:
+        """How far the first place a guide gave for a source (the one a chain is led to) lay
+        from the nearest source; None when no guide gave one."""
+        if self.first_estimate is None or not world.arena.targets:
+            return None
+        x, y = self.first_estimate
+        return round(min(math.hypot(x - tx, y - ty) for tx, ty in world.arena.targets), 2)
 
     def _failure_reason(self, world, counts) -> str:
         if self.first_detection.time_s is None:
@@ -189,6 +203,7 @@ class MissionHost:
                 "target_done_s": {k: round(v, 1) for k, v in sorted(self.done_at.items())},
                 "target_way_m": [None if w is None else round(w, 2) for w in ways],
                 "first_in_state_s": dict(self.first_in_state),
+                "estimate_error_m": self._estimate_error(world),
                 "workers_at_targets": counts, "most_workers_at_targets": list(self.most_in_zone),
                 "map_cells_exchanged": self.channel.cells_sent if self.channel else 0,
                 "guide_map_known": {rid: round(float(a.explorer.grid.known().mean()), 3) for rid, a in guides.items()}}

@@ -89,8 +89,11 @@ def _way_columns(group: pd.DataFrame, done: pd.DataFrame) -> dict:
         return {}
     ways = group["target_way_m"].dropna()
     per_metre = (done["mission_time_s"] / done["target_way_m"]).dropna() if len(done) else pd.Series(dtype=float)
-    return {"target_way_m": float(ways.mean()) if len(ways) else None,
-            "time_per_way_s_per_m": float(per_metre.mean()) if len(per_metre) else None}
+    out = {"target_way_m": float(ways.mean()) if len(ways) else None,
+           "time_per_way_s_per_m": float(per_metre.mean()) if len(per_metre) else None}
+    if "estimate_error_m" in group:     # how far from the source the chain was sent (recorded with the way)
+        out["estimate_error_m"] = _mean_or_none(group["estimate_error_m"])
+    return out
 
 
 # The mission's phases, each from the first robot's entering one of the script's states to

@@ -223,12 +223,13 @@ def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
     shown = table[analysis.config(df) + ["runs", "success_rate", "mean_time_s", "paper_time_s", "model_time_s",
                                          "explored_area", "paper_explored", "first_detection_s",
                                          "neighbour_distance_m", "robot_cost"]
-                  + [c for c in ("target_way_m", "time_per_way_s_per_m") if c in table]]
+                  + [c for c in ("target_way_m", "time_per_way_s_per_m", "estimate_error_m") if c in table]]
     lines += [_markdown_table(shown), "",
               "paper_time_s: Table 3 (hierarchical, 10 workers). paper_explored: Tables 4 and 5. "
               "model_time_s: E[T_n] = n / (2 rho s_r v_r), n = 10 egalitarian, 1 with guides."
               + (" target_way_m: the shortest way a robot can drive from home to the target on the true "
-                 "map; time_per_way_s_per_m: the successful runs' time over it." if "target_way_m" in table else ""),
+                 "map; time_per_way_s_per_m: the successful runs' time over it; estimate_error_m: how far from the "
+                 "source the first guide to find it placed it (where the chain is led)." if "target_way_m" in table else ""),
               ""]
     lines += ["## What the paper claims about success", ""] + [f"- {c}" for c in paper.SUCCESS_CLAIMS] + [""]
     split = analysis.time_split(df)

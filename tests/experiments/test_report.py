@@ -148,14 +148,15 @@ def test_a_sensing_or_target_series_is_its_own_configuration_and_stays_out_of_th
 
 def test_times_compare_per_metre_of_the_way_home_to_the_target(tmp_path):
     """Two maps whose ways differ fourfold: the same time per metre, whatever the mean time."""
-    rows = [{**row(1, "hierarchical", "maze", 30, 2, 10, True, 800), "target_way_m": 100.0},
-            {**row(2, "hierarchical", "maze", 30, 2, 10, True, 200), "target_way_m": 25.0},
-            {**row(3, "hierarchical", "maze", 30, 2, 10, False, 12000), "target_way_m": 40.0},
+    rows = [{**row(1, "hierarchical", "maze", 30, 2, 10, True, 800), "target_way_m": 100.0, "estimate_error_m": 0.5},
+            {**row(2, "hierarchical", "maze", 30, 2, 10, True, 200), "target_way_m": 25.0, "estimate_error_m": 1.5},
+            {**row(3, "hierarchical", "maze", 30, 2, 10, False, 12000), "target_way_m": 40.0, "estimate_error_m": None},
             {**row(4, "hierarchical", "urban", 30, 2, 10, True, 300)}]        # a row from before the column
     table = analysis.summary(pd.DataFrame(rows))
     maze = table[table.arena_kind == "maze"].iloc[0]
     assert maze.target_way_m == pytest.approx(55.0)                # every run's way, failures too
     assert maze.time_per_way_s_per_m == pytest.approx(8.0)          # only the successes' times
+    assert maze.estimate_error_m == pytest.approx(1.0)              # of the runs where a guide gave one
     urban = table[table.arena_kind == "urban"].iloc[0]
     assert pd.isna(urban.target_way_m) and pd.isna(urban.time_per_way_s_per_m)
 

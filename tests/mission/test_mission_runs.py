@@ -60,3 +60,31 @@ def test_a_timeout_says_how_many_workers_reached_the_zone_before_they_drifted_ou
     assert outcome.status == "failure"
     assert outcome.reason == "timeout: 0 of 10 workers at the target (6 at most, earlier)"
     assert host.metrics(world)["most_workers_at_targets"] == [6]
+
+
+def test_the_record_says_how_far_from_the_source_the_first_estimate_lay():
+    """The chain is led to the first place a guide gives for the source; a later, better
+    estimate of another guide does not count."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from buzzpy.sim.arena import Arena
+    from buzzpy.sim.mission import MissionHost
+
+    host = MissionHost()
+    finder, other = SimpleNamespace(estimates=[]), SimpleNamespace(estimates=[])
+    host.agents = {0: finder, 1: other}
+    worker = SimpleNamespace(kind=SimpleNamespace(name="worker"), robot=SimpleNamespace(alive=True))
+    world = SimpleNamespace(steps=10, time_s=1.0, robots=[worker], poses=np.zeros((1, 3)),
+                            arena=Arena(np.zeros((30, 30), dtype=bool), 1.0, targets=[(20.0, 20.0), (5.0, 5.0)]),
+                            scenario=SimpleNamespace(time_limit_s=100.0, step_hz=10.0))
+    host.check(world)
+    assert host._estimate_error(world) is None
+    finder.estimates.append((23.0, 24.0))                   # 5 m from the nearer source
+    world.steps = 20
+    host.check(world)
+    other.estimates.append((20.0, 20.5))
+    world.steps = 30
+    host.check(world)
+    assert host._estimate_error(world) == 5.0
