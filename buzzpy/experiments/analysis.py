@@ -131,10 +131,11 @@ def time_split(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def _as_dict(value) -> dict:
-    """A dict column as the store keeps it (JSON text) or as a run made it."""
+    """A dict column as the store keeps it (JSON text) or as a run made it; empty for a row
+    made before the column was (read back as NaN)."""
     if isinstance(value, str):
         return json.loads(value)
-    return dict(value) if value is not None else {}
+    return dict(value) if isinstance(value, dict) else {}
 
 
 def errors(df: pd.DataFrame) -> pd.DataFrame:

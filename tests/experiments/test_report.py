@@ -169,7 +169,8 @@ def test_the_time_splits_into_search_way_home_recruiting_and_the_chains_walk(tmp
             {**row(2, "hierarchical", "urban", 30, 2, 10, True, 400),
              "first_in_state_s": {k: v + 20 for k, v in states.items()}},
             {**row(3, "hierarchical", "urban", 30, 2, 10, False, 12000), "first_in_state_s": states},
-            {**row(4, "egalitarian", "urban", 30, 0, 16, True, 900), "first_in_state_s": {"search": 1.0}}]
+            {**row(4, "egalitarian", "urban", 30, 0, 16, True, 900), "first_in_state_s": {"search": 1.0}},
+            row(5, "hierarchical", "urban", 30, 4, 10, True, 250)]      # made before runs recorded states
     path = str(tmp_path / "split.parquet")
     store = ResultStore(path, flush_every_s=0)
     for r in rows:
