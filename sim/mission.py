@@ -10,7 +10,6 @@ and metrics, which read the world's ground truth and are never seen by a robot.
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass, field
 
 import numpy as np

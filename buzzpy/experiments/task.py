@@ -75,7 +75,8 @@ def error_row(run, message: str, program: Program | None = None) -> dict:
             "mission_time_s": None, "normalised_time": None, "first_detection_s": None, "explored_area": None,
             "explored_area_fine": None, "coverage_window_s": None, "coverage_increments": [], "mean_neighbour_distance_m": None,
             "mean_neighbour_count": None, "robot_cost": None, "target_done_s": {}, "workers_at_targets": [],
-            "target_way_m": None, "estimate_error_m": None, "first_in_state_s": {}, "bytes_sent": None, "robot_errors": None, "wall_time_s": None, "host": socket.gethostname(),
+            "target_way_m": None, "estimate_error_m": None, "first_in_state_s": {},
+            "bytes_sent": None, "robot_errors": None, "wall_time_s": None, "host": socket.gethostname(),
             **provenance.describe(program)}
 
 
