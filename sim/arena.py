@@ -228,10 +228,10 @@ def way_m(arena: Arena, start: tuple[float, float], goal: tuple[float, float]) -
     Times are comparable across maps only against this: from home to a corner, a 30 m
     MovingAI maze's way is 35 to 190 m where a street map's is 20 to 30 m, and a chain walks
     all of it."""
-    from buzzpy.behaviours.planning import astar_field, inflate
+    from buzzpy.behaviours.planning import astar_field
     # the robot's centre keeps to cell centres: walls one cell further than its radius reaches,
     # but a coarse map's corridor one cell wide still lets it through
-    body = inflate(arena.grid, max(0, int(math.ceil(RADIUS_M / arena.cell_m - 0.5))))
+    body = _grown(arena.grid, max(0, int(math.ceil(RADIUS_M / arena.cell_m - 0.5))))
     goal_cell = arena.cell_of(*goal)
     body[goal_cell[1], goal_cell[0]] = False
     cost = astar_field(body, arena.cell_of(*start), goal_cell)[goal_cell[1], goal_cell[0]]

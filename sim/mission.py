@@ -171,8 +171,8 @@ class MissionHost:
             if isinstance(state, str) and state not in self.first_in_state:
                 self.first_in_state[state] = round(world.time_s, 1)
         if self.first_estimate is None:
-            made = [a.estimates[0] for a in self.agents.values() if a.estimates]
-            self.first_estimate = made[0] if made else None
+            self.first_estimate = next((a.first_estimate for a in self.agents.values()
+                                        if a.first_estimate is not None), None)
 
     def _estimate_error(self, world) -> float | None:
         """How far the first place a guide gave for a source (the one a chain is led to) lay

@@ -106,7 +106,7 @@ class MissionAgent:
         self.forgotten = False                 # between rounds: the last source's readings are ignored
         self.best_reading: tuple[float, float, float] | None = None   # (intensity, x, y)
         self.ranges_to_source: list[tuple[float, float, float]] = []  # (x, y, distance)
-        self.estimates: list[tuple[float, float]] = []   # every answer of target_estimate(), for metrics
+        self.first_estimate: tuple[float, float] | None = None   # target_estimate()'s first answer, for metrics
         self.explorer = None
         self.sgba = None
         if config.role == "guide":
@@ -389,7 +389,8 @@ class MissionAgent:
         fix = trilaterate(self.ranges_to_source)
         if fix is not None and math.hypot(fix[0] - x, fix[1] - y) <= self.config.detection_range_m:
             x, y = fix     # a fix farther than the detection range from a reading is wrong
-        self.estimates.append((x, y))
+        if self.first_estimate is None:
+            self.first_estimate = (x, y)
         for key in ("x", "y"):
             vm.strings.register(key)
         return Table({"x": f32(x), "y": f32(y)})

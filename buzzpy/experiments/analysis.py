@@ -76,22 +76,21 @@ def summary(df: pd.DataFrame, by: list[str] | None = None) -> pd.DataFrame:
                      "first_detection_s": _mean_or_none(group["first_detection_s"]),
                      "neighbour_distance_m": _mean_or_none(group["mean_neighbour_distance_m"]),
                      "robot_cost": float(group["robot_cost"].mean()),
-                     **_way_columns(group, done)})
+                     **_columns_of_newer_rows(group, done)})
     return pd.DataFrame(rows)
 
 
-def _way_columns(group: pd.DataFrame, done: pd.DataFrame) -> dict:
-    """The mean shortest way from home to the target, and the successful runs' mean time per
-    metre of it: a maze's way is three to eight times a street map's, so the times of
-    different maps (and seeds) compare only per metre. Rows made before runs recorded the
-    way have none."""
+def _columns_of_newer_rows(group: pd.DataFrame, done: pd.DataFrame) -> dict:
+    """What runs record since the way to the target and the estimate's error were added
+    (older rows have neither): the mean way, the successful runs' mean time per metre of it
+    (a maze's way is three to eight times a street map's, so the times of different maps and
+    seeds compare only per metre) and how far from the source the chain was sent."""
     if "target_way_m" not in group:
         return {}
-    ways = group["target_way_m"].dropna()
     per_metre = (done["mission_time_s"] / done["target_way_m"]).dropna() if len(done) else pd.Series(dtype=float)
-    out = {"target_way_m": float(ways.mean()) if len(ways) else None,
-           "time_per_way_s_per_m": float(per_metre.mean()) if len(per_metre) else None}
-    if "estimate_error_m" in group:     # how far from the source the chain was sent (recorded with the way)
+    out = {"target_way_m": _mean_or_none(group["target_way_m"]),
+           "time_per_way_s_per_m": _mean_or_none(per_metre)}
+    if "estimate_error_m" in group:
         out["estimate_error_m"] = _mean_or_none(group["estimate_error_m"])
     return out
 
@@ -111,6 +110,7 @@ def time_split(df: pd.DataFrame) -> pd.DataFrame:
     ok = valid(df)
     if "first_in_state_s" not in ok:
         return pd.DataFrame()
+    by = config(df)
     rows = []
     for r in ok[ok["success"]].itertuples():
         states = _as_dict(r.first_in_state_s)
@@ -120,11 +120,10 @@ def time_split(df: pd.DataFrame) -> pd.DataFrame:
             t1 = float(r.mission_time_s) if end is None else states.get(end)
             split[name] = None if t0 is None or t1 is None else t1 - t0
         if all(v is not None for v in split.values()):
-            rows.append({c: getattr(r, c) for c in config(df)} | split)
+            rows.append({c: getattr(r, c) for c in by} | split)
     if not rows:
         return pd.DataFrame()
     table = pd.DataFrame(rows)
-    by = config(df)
     out = table.groupby(by).mean().reset_index()
     out.insert(len(by), "runs", table.groupby(by).size().to_numpy())
     return out

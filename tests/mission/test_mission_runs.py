@@ -73,7 +73,7 @@ def test_the_record_says_how_far_from_the_source_the_first_estimate_lay():
     from buzzpy.sim.mission import MissionHost
 
     host = MissionHost()
-    finder, other = SimpleNamespace(estimates=[]), SimpleNamespace(estimates=[])
+    finder, other = SimpleNamespace(first_estimate=None), SimpleNamespace(first_estimate=None)
     host.agents = {0: finder, 1: other}
     worker = SimpleNamespace(kind=SimpleNamespace(name="worker"), robot=SimpleNamespace(alive=True))
     world = SimpleNamespace(steps=10, time_s=1.0, robots=[worker], poses=np.zeros((1, 3)),
@@ -81,10 +81,10 @@ def test_the_record_says_how_far_from_the_source_the_first_estimate_lay():
                             scenario=SimpleNamespace(time_limit_s=100.0, step_hz=10.0))
     host.check(world)
     assert host._estimate_error(world) is None
-    finder.estimates.append((23.0, 24.0))                   # 5 m from the nearer source
+    finder.first_estimate = (23.0, 24.0)                    # 5 m from the nearer source
     world.steps = 20
     host.check(world)
-    other.estimates.append((20.0, 20.5))
+    other.first_estimate = (20.0, 20.5)
     world.steps = 30
     host.check(world)
     assert host._estimate_error(world) == 5.0
