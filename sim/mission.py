@@ -98,7 +98,7 @@ class MissionHost:
         self.done_at: dict[int, float] = {}
         self.most_in_zone: list[int] = []       # per target, the most workers in its zone at once
         self.first_in_state: dict[str, float] = {}   # the script's states, when a robot first was in each
-        self.first_estimate: tuple[float, float] | None = None   # the first place a guide gave for a source
+        self.estimator: MissionAgent | None = None   # the first guide to give a place for a source
 
     # ------------------------------------------------------------ set-up
     def attach(self, world) -> None:
@@ -170,16 +170,15 @@ class MissionHost:
             state = vm.get_global("state") if vm is not None else None
             if isinstance(state, str) and state not in self.first_in_state:
                 self.first_in_state[state] = round(world.time_s, 1)
-        if self.first_estimate is None:
-            self.first_estimate = next((a.first_estimate for a in self.agents.values()
-                                        if a.first_estimate is not None), None)
+        if self.estimator is None:
+            self.estimator = next((a for a in self.agents.values() if a.source_estimate is not None), None)
 
     def _estimate_error(self, world) -> float | None:
-        """How far the first place a guide gave for a source (the one a chain is led to) lay
-        from the nearest source; None when no guide gave one."""
-        if self.first_estimate is None or not world.arena.targets:
+        """How far from the nearest source lay the place the first guide to find one last gave
+        for it (where the chain is led); None when no guide gave one."""
+        if self.estimator is None or not world.arena.targets:
             return None
-        x, y = self.first_estimate
+        x, y = self.estimator.source_estimate
         return round(min(math.hypot(x - tx, y - ty) for tx, ty in world.arena.targets), 2)
 
     def _failure_reason(self, world, counts) -> str:

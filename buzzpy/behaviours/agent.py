@@ -106,7 +106,10 @@ class MissionAgent:
         self.forgotten = False                 # between rounds: the last source's readings are ignored
         self.best_reading: tuple[float, float, float] | None = None   # (intensity, x, y)
         self.ranges_to_source: list[tuple[float, float, float]] = []  # (x, y, distance)
-        self.first_estimate: tuple[float, float] | None = None   # target_estimate()'s first answer, for metrics
+        # target_estimate()'s latest answer for the first source this guide found (the place a
+        # chain is led to, refined on the way home), for metrics; kept once a new round begins
+        self.source_estimate: tuple[float, float] | None = None
+        self.estimate_kept = False
         self.explorer = None
         self.sgba = None
         if config.role == "guide":
@@ -389,8 +392,8 @@ class MissionAgent:
         fix = trilaterate(self.ranges_to_source)
         if fix is not None and math.hypot(fix[0] - x, fix[1] - y) <= self.config.detection_range_m:
             x, y = fix     # a fix farther than the detection range from a reading is wrong
-        if self.first_estimate is None:
-            self.first_estimate = (x, y)
+        if not self.estimate_kept:
+            self.source_estimate = (x, y)
         for key in ("x", "y"):
             vm.strings.register(key)
         return Table({"x": f32(x), "y": f32(y)})
@@ -399,6 +402,7 @@ class MissionAgent:
         """Start a new round: readings of the last source no longer say where the next one is."""
         self.best_reading = None
         self.ranges_to_source = []
+        self.estimate_kept = self.source_estimate is not None
         self.forgotten = True      # until it closes in on a source again (seek_target)
         return None
 

@@ -350,3 +350,40 @@ def test_once_the_leader_has_arrived_members_outside_the_zone_close_up_too():
     workers = [rid for rid in harness.robots if rid != 0]
     # the workers detect nothing (outside the zone), yet close up behind the arrived leader
     assert sorted(stops) == workers and set(stops.values()) == {cleanup_cm}
+
+
+class Refining_stand_ins(Stand_ins):
+    """The finder's first estimate is 4 m off; on its way home (three steps, in the zone) its
+    estimate becomes the source's place."""
+
+    def __init__(self):
+        super().__init__()
+        self.estimates = 0
+        self.home_calls = 0
+        self.led_to: set[tuple[float, float]] = set()
+
+    def for_robot(self, robot):
+        super().for_robot(robot)
+        if robot.rid == 0:
+            robot.vm.register("target_estimate", self.target_estimate)
+            robot.vm.register("go_home", self.go_home)
+
+    def target_estimate(self):
+        self.estimates += 1
+        return {"x": 16.0, "y": 20.0} if self.estimates == 1 else {"x": 20.0, "y": 20.0}
+
+    def go_home(self):
+        self.home_calls += 1
+        return 1 if self.home_calls > 3 else 0
+
+    def go_to(self, x, y, speed):
+        self.led_to.add((round(x, 3), round(y, 3)))
+        return super().go_to(x, y, speed)
+
+
+def test_the_chain_is_led_to_the_estimate_the_finder_refined_on_its_way_home():
+    stand_ins = Refining_stand_ins()
+    h = run_protocol(stand_ins, 700)
+    assert stand_ins.estimates > 1                  # it measured again on its way home
+    assert stand_ins.led_to == {(20.0, 20.0)}       # the leader never went to the first place
+    assert h.robots[0].vm.globals["state"] in ("lead", "done")

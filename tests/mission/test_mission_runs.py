@@ -62,9 +62,9 @@ def test_a_timeout_says_how_many_workers_reached_the_zone_before_they_drifted_ou
     assert host.metrics(world)["most_workers_at_targets"] == [6]
 
 
-def test_the_record_says_how_far_from_the_source_the_first_estimate_lay():
-    """The chain is led to the first place a guide gives for the source; a later, better
-    estimate of another guide does not count."""
+def test_the_record_says_how_far_from_the_source_the_finders_estimate_lay():
+    """The chain is led to the place the first guide to find the source gives for it, refined
+    on its way home: the record follows that guide's latest estimate, and not another guide's."""
     from types import SimpleNamespace
 
     import numpy as np
@@ -73,7 +73,7 @@ def test_the_record_says_how_far_from_the_source_the_first_estimate_lay():
     from buzzpy.sim.mission import MissionHost
 
     host = MissionHost()
-    finder, other = SimpleNamespace(first_estimate=None), SimpleNamespace(first_estimate=None)
+    finder, other = SimpleNamespace(source_estimate=None), SimpleNamespace(source_estimate=None)
     host.agents = {0: finder, 1: other}
     worker = SimpleNamespace(kind=SimpleNamespace(name="worker"), robot=SimpleNamespace(alive=True))
     world = SimpleNamespace(steps=10, time_s=1.0, robots=[worker], poses=np.zeros((1, 3)),
@@ -81,10 +81,12 @@ def test_the_record_says_how_far_from_the_source_the_first_estimate_lay():
                             scenario=SimpleNamespace(time_limit_s=100.0, step_hz=10.0))
     host.check(world)
     assert host._estimate_error(world) is None
-    finder.first_estimate = (23.0, 24.0)                    # 5 m from the nearer source
+    finder.source_estimate = (23.0, 24.0)                   # 5 m from the nearer source
     world.steps = 20
     host.check(world)
-    other.first_estimate = (20.0, 20.5)
+    other.source_estimate = (20.0, 20.5)
     world.steps = 30
     host.check(world)
     assert host._estimate_error(world) == 5.0
+    finder.source_estimate = (20.0, 21.0)                   # the finder's fix on its way home
+    assert host._estimate_error(world) == 1.0
