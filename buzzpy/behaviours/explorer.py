@@ -489,7 +489,9 @@ def _near_cost(padded: np.ndarray, cells: np.ndarray) -> np.ndarray:
 
 def trilaterate(samples: list[tuple[float, float, float]]) -> tuple[float, float] | None:
     """The point whose distances to the sample positions best match the measured ones
-    (linear least squares), or None with too few or too collinear samples."""
+    (linear least squares); when the samples lie along one line (a guide that drove straight
+    at the source, or down a corridor), the point on that line nearest the source; None with
+    too few samples or too little spread."""
     if len(samples) < 3:
         return None
     pts = np.array(samples[-60:])
@@ -497,6 +499,27 @@ def trilaterate(samples: list[tuple[float, float, float]]) -> tuple[float, float
     a = 2 * (pts[1:, :2] - pts[0, :2])
     b = (pts[1:, 0] ** 2 - x0 ** 2) + (pts[1:, 1] ** 2 - y0 ** 2) - (pts[1:, 2] ** 2 - d0 ** 2)
     if np.linalg.matrix_rank(a, tol=0.2) < 2:
-        return None
+        return _fix_on_line(pts)
     solution, *_ = np.linalg.lstsq(a, b, rcond=None)
     return float(solution[0]), float(solution[1])
+
+
+# Samples spread less than this along their line say too little of where the source lies.
+LINE_SPREAD_M = 0.5
+
+
+def _fix_on_line(pts: np.ndarray) -> tuple[float, float] | None:
+    """The foot of the source on the samples' line. Distances from points on a line fix the
+    source's place along it, and its distance h off the line but not the side; the foot is h
+    from the source, never farther than the nearest sample (which is the fallback otherwise)."""
+    centre = pts[:, :2].mean(axis=0)
+    offsets = pts[:, :2] - centre
+    direction = np.linalg.svd(offsets, full_matrices=False)[2][0]
+    s = offsets @ direction                             # each sample's place along the line
+    if s.max() - s.min() < LINE_SPREAD_M:
+        return None
+    # d^2 = (s - s0)^2 + h^2  is linear in s0 and c = s0^2 + h^2:  d^2 - s^2 = -2 s s0 + c
+    a = np.column_stack((-2 * s, np.ones_like(s)))
+    (s0, _), *_ = np.linalg.lstsq(a, pts[:, 2] ** 2 - s ** 2, rcond=None)
+    foot = centre + s0 * direction
+    return float(foot[0]), float(foot[1])
