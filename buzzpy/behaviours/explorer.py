@@ -401,7 +401,7 @@ class Explorer:
             field_ = cost_field(blocked, g.cell(x, y), extra_cost=extra)
             end = nearest_reached(field_, g.cell(*goal), radius, among=g.visited)
         else:
-            end = nearest_open(blocked, g.cell(*goal), radius)
+            end = nearest_open(blocked, g.cell(*goal), radius, walls=g.occupied())
             field_ = astar_field(blocked, g.cell(x, y), end, extra_cost=extra) if end is not None else None
         if end is None:
             return []

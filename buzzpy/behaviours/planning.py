@@ -349,13 +349,36 @@ def _evenly(start: float, stop: float, n: int) -> np.ndarray:
     return values
 
 
-def nearest_open(blocked: np.ndarray, cell: tuple[int, int], radius: int) -> tuple[int, int] | None:
+def nearest_open(blocked: np.ndarray, cell: tuple[int, int], radius: int,
+                 walls: np.ndarray | None = None) -> tuple[int, int] | None:
     """The unblocked cell nearest ``cell`` within ``radius`` cells (itself if open), or None.
-    A destination against a wall lies inside the inflated wall; this is where to go instead."""
+    A destination against a wall lies inside the inflated wall; this is where to go instead.
+
+    With ``walls`` (the map's walls themselves), only a cell with no wall between it and
+    ``cell`` will do: beside a thin maze wall the nearest open cell is often on its far side,
+    a long way round, and a guide that stopped there counted itself home across the wall
+    (MovingAI maze seed 4: the chain's first worker, inside the home pocket, could not follow
+    its leader). A destination inside a wall is seen from nowhere; then the nearest will do."""
     x, y = cell
     if not blocked[y, x]:
         return cell
-    return _nearest_where(lambda window: ~blocked[window], blocked.shape, cell, radius)
+    if walls is None or walls[y, x]:
+        return _nearest_where(lambda window: ~blocked[window], blocked.shape, cell, radius)
+    for candidate in _open_by_distance(blocked, cell, radius):
+        if clear_line(candidate, cell, walls):
+            return candidate
+    return None
+
+
+def _open_by_distance(blocked: np.ndarray, cell: tuple[int, int], radius: int):
+    """The unblocked cells within ``radius`` cells of ``cell``, nearest first."""
+    x, y = cell
+    rows, cols = blocked.shape
+    x0, y0 = max(x - radius, 0), max(y - radius, 0)
+    ys, xs = np.nonzero(~blocked[y0:min(y + radius + 1, rows), x0:min(x + radius + 1, cols)])
+    xs, ys = xs + x0, ys + y0
+    for k in np.argsort((xs - x) ** 2 + (ys - y) ** 2, kind="stable"):
+        yield int(xs[k]), int(ys[k])
 
 
 def nearest_reached(field: np.ndarray, cell: tuple[int, int], radius: int,

@@ -171,6 +171,21 @@ def test_a_destination_against_a_wall_is_reached_at_the_open_cell_nearest_it():
     assert nearest_open(np.ones((3, 3), dtype=bool), (1, 1), 1) is None
 
 
+def test_a_destination_beside_a_thin_wall_is_reached_on_its_own_side():
+    """The open cell nearest home can lie across a thin maze wall (a long way round): a
+    robot must stop on home's side of the wall, or nowhere on this map."""
+    walls = np.zeros((7, 9), dtype=bool)
+    walls[:, 4] = True                            # a thin wall down the middle
+    blocked = walls.copy()
+    blocked[:, 3:6] = True                        # grown by a cell each side
+    blocked[1:6, 0:3] = True                      # and home's side unknown near home
+    home = (3, 3)
+    assert nearest_open(blocked, home, 3) == (6, 3)                   # without walls: across it
+    assert nearest_open(blocked, home, 3, walls=walls) == (2, 0)      # with them: home's side
+    assert nearest_open(blocked, home, 1, walls=walls) is None        # none on its side within reach
+    assert nearest_open(blocked, (4, 3), 3, walls=walls) == (6, 3)    # a goal inside the wall: the nearest
+
+
 def test_shortcuts_keep_off_walls_the_path_itself_kept_off():
     near_walls = np.zeros((5, 9), dtype=bool)
     near_walls[2, 4] = True                       # one cell near a wall, in the middle
