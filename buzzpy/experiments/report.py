@@ -234,7 +234,7 @@ def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
     lines += ["## What the paper claims about success", ""] + [f"- {c}" for c in paper.SUCCESS_CLAIMS] + [""]
     split = analysis.time_split(df)
     if not split.empty:
-        lines += ["## Where the time goes (successful runs with guides)", "", _markdown_table(split, 1), "",
+        lines += ["## Where the time goes (successful runs with guides)", "", _markdown_table(split), "",
                   "search_s: to the first detection; home_s: the finder locating the source, going home "
                   "and waiting for the quorum; recruit_s: the bidding for the chain's slots; walk_s: the "
                   "chain's walk to the target, until the required workers are in its zone.", ""]

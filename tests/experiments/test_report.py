@@ -182,4 +182,6 @@ def test_the_time_splits_into_search_way_home_recruiting_and_the_chains_walk(tmp
     assert one.runs == 2
     assert (one.search_s, one.home_s, one.recruit_s) == (110.0, 80.0, 20.0)
     assert one.walk_s == pytest.approx((100 + 180) / 2)
-    assert "## Where the time goes" in open(write_report(path, str(tmp_path / "out"))).read()
+    report = open(write_report(path, str(tmp_path / "out"))).read()
+    assert "## Where the time goes" in report
+    assert "| hierarchical | urban | 30 | 2 | 10 | 2 | 110 | 80 | 20 | 140 |" in report   # seconds, not 1e+02
