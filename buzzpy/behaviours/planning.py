@@ -362,23 +362,8 @@ def nearest_open(blocked: np.ndarray, cell: tuple[int, int], radius: int,
     x, y = cell
     if not blocked[y, x]:
         return cell
-    if walls is None or walls[y, x]:
-        return _nearest_where(lambda window: ~blocked[window], blocked.shape, cell, radius)
-    for candidate in _open_by_distance(blocked, cell, radius):
-        if clear_line(candidate, cell, walls):
-            return candidate
-    return None
-
-
-def _open_by_distance(blocked: np.ndarray, cell: tuple[int, int], radius: int):
-    """The unblocked cells within ``radius`` cells of ``cell``, nearest first."""
-    x, y = cell
-    rows, cols = blocked.shape
-    x0, y0 = max(x - radius, 0), max(y - radius, 0)
-    ys, xs = np.nonzero(~blocked[y0:min(y + radius + 1, rows), x0:min(x + radius + 1, cols)])
-    xs, ys = xs + x0, ys + y0
-    for k in np.argsort((xs - x) ** 2 + (ys - y) ** 2, kind="stable"):
-        yield int(xs[k]), int(ys[k])
+    in_view = None if walls is None or walls[y, x] else (lambda candidate: clear_line(candidate, cell, walls))
+    return _nearest_where(lambda window: ~blocked[window], blocked.shape, cell, radius, accept=in_view)
 
 
 def nearest_reached(field: np.ndarray, cell: tuple[int, int], radius: int,
@@ -391,14 +376,24 @@ def nearest_reached(field: np.ndarray, cell: tuple[int, int], radius: int,
     return _nearest_where(lambda window: np.isfinite(field[window]) & among[window], field.shape, cell, radius)
 
 
-def _nearest_where(allowed, shape: tuple[int, int], cell: tuple[int, int], radius: int) -> tuple[int, int] | None:
+def _nearest_where(allowed, shape: tuple[int, int], cell: tuple[int, int], radius: int,
+                   accept=None) -> tuple[int, int] | None:
     """The cell nearest ``cell`` within ``radius`` cells where ``allowed(window)`` (a bool
-    array for a window of the grid: only the window is ever looked at) is True, or None."""
+    array for a window of the grid: only the window is ever looked at) is True, or None.
+    With ``accept``, the nearest such cell that ``accept((ix, iy))`` also takes (tried
+    nearest first; ties in the same order as without it)."""
     x, y = cell
     rows, cols = shape
     x0, y0 = max(x - radius, 0), max(y - radius, 0)
     ys, xs = np.nonzero(allowed((slice(y0, min(y + radius + 1, rows)), slice(x0, min(x + radius + 1, cols)))))
     if len(xs) == 0:
         return None
-    k = int(np.argmin((xs + x0 - x) ** 2 + (ys + y0 - y) ** 2))
-    return int(xs[k] + x0), int(ys[k] + y0)
+    distances = (xs + x0 - x) ** 2 + (ys + y0 - y) ** 2
+    if accept is None:
+        k = int(np.argmin(distances))
+        return int(xs[k] + x0), int(ys[k] + y0)
+    for k in np.argsort(distances, kind="stable"):
+        candidate = int(xs[k] + x0), int(ys[k] + y0)
+        if accept(candidate):
+            return candidate
+    return None
