@@ -81,7 +81,9 @@ def _search_window(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int,
     if goal is None:
         _dijkstra(block, extra, w, s, dist, max_cost)
     else:
-        _astar(block, extra, w, s, (goal[1] + 1) * w + goal[0] + 1, dist)
+        g = (goal[1] + 1) * w + goal[0] + 1
+        if not _closed_off(block, w, s, g):
+            _astar(block, extra, w, s, g, dist)
     return np.fromiter(dist, dtype=float, count=len(dist)).reshape(rows + 2, cols + 2)[1:-1, 1:-1]
 
 
@@ -150,6 +152,37 @@ def _dijkstra(block: list, extra: array, w: int, s: int, dist: list, max_cost: f
                 if nc < dist[j]:
                     dist[j] = nc
                     push(heap, (nc, j))
+
+
+# A goal whose open region holds no more than this many cells is checked for a way to the
+# start before A* searches (``_closed_off``).
+CLOSED_OFF_CELLS = 400
+
+
+def _closed_off(block: list, w: int, s: int, g: int) -> bool:
+    """True when no way leads from ``s`` to ``g``, found out from the goal's side: the goal
+    is blocked, or its open region is small and closed off. A* finds that only once it has
+    searched everything it can reach from the start, the whole map; a guide waiting at a
+    home crowded by other robots (walls on its map) asked for a way home every step, and
+    those failing searches were 40 % of a failing run's time (street seed 2, 10 guides).
+    A diagonal step needs both cells beside it open, so the 8-connected moves join exactly
+    the cells that the four straight moves do. False when undecided (a larger region)."""
+    if g == s:
+        return False
+    if block[g]:
+        return True
+    seen, todo = {g}, [g]
+    while todo:
+        i = todo.pop()
+        for j in (i + 1, i - 1, i + w, i - w):
+            if j == s:
+                return False
+            if not block[j] and j not in seen:
+                if len(seen) >= CLOSED_OFF_CELLS:
+                    return False
+                seen.add(j)
+                todo.append(j)
+    return True
 
 
 def _astar(block: list, extra: array, w: int, s: int, g: int, dist: list) -> None:

@@ -46,6 +46,23 @@ def test_a_field_does_not_depend_on_the_blocked_cells_around_the_open_ones(rng, 
     assert np.isinf(outer[outside]).all()
 
 
+@settings(max_examples=80, deadline=None)
+@given(grids, st.sampled_from([(12, 15), (40, 50)]))
+def test_a_goal_closed_off_from_the_start_is_found_unreachable_without_searching_the_map(rng, shape):
+    """A* says "no way" exactly when the full cost field does: the check from the goal's side
+    (a small region closed off, or a blocked goal) answers for it, and a goal in a region
+    too big to check is left to A*."""
+    rows, cols = shape
+    blocked = _random_blocked(rng, rows, cols)
+    start = (int(rng.integers(cols)), int(rng.integers(rows)))
+    goal = (int(rng.integers(cols)), int(rng.integers(rows)))
+    everywhere = cost_field(blocked, start)[goal[1], goal[0]]
+    to_goal = astar_field(blocked, start, goal)[goal[1], goal[0]]
+    assert math.isinf(to_goal) == math.isinf(everywhere)
+    if math.isfinite(everywhere):
+        assert math.isclose(to_goal, everywhere)
+
+
 def _clusters_cell_by_cell(mask: np.ndarray) -> list[list[tuple[int, int]]]:
     """8-connected components, depth first from each unseen cell in row order, neighbours
     by dy then dx: the order the planner's choice of goal cell depends on."""
