@@ -96,6 +96,7 @@ class MissionHost:
         self.channel: GuideChannel | None = None
         self.first_detection = Detection()
         self.done_at: dict[int, float] = {}
+        self.found_at: dict[int, float] = {}    # per target, when a robot first detected it
         self.most_in_zone: list[int] = []       # per target, the most workers in its zone at once
         self.first_in_state: dict[str, float] = {}   # the script's states, when a robot first was in each
         self.estimator: MissionAgent | None = None   # the first guide to give a place for a source
@@ -148,6 +149,7 @@ class MissionHost:
     def check(self, world) -> Outcome | None:
         if world.steps % 10:
             return None
+        self._note_found(world)
         counts = self.workers_in_zone(world)
         self.most_in_zone = [max(c, m) for c, m in zip(counts, self.most_in_zone or [0] * len(counts))]
         self._note_states(world)
@@ -159,6 +161,18 @@ class MissionHost:
         if world.steps >= int(round(world.scenario.time_limit_s * world.scenario.step_hz)) - 10:
             return Outcome("failure", self._failure_reason(world, counts))
         return None
+
+    def _note_found(self, world) -> None:
+        """When each target was first within some robot's detection range (to the second):
+        the paper's time to find the targets with several of them (C18, Fig. 6 G), which the
+        first detection alone cannot give."""
+        targets = world.arena.targets
+        if len(self.found_at) == len(targets):
+            return
+        pos = world.poses[:, :2]
+        for k, (tx, ty) in enumerate(targets):
+            if k not in self.found_at and (np.hypot(pos[:, 0] - tx, pos[:, 1] - ty) <= world.sensing_m).any():
+                self.found_at[k] = round(world.time_s, 1)
 
     def _note_states(self, world) -> None:
         """When some robot was first seen (every second) in each of the script's states: where a
@@ -199,6 +213,7 @@ class MissionHost:
         ways = [way_m(world.arena, world.arena.home, t) for t in world.arena.targets]
         return {"first_detection_s": None if first is None else round(first, 1), "first_detection_by": self.first_detection.by,
                 "target_done_s": {k: round(v, 1) for k, v in sorted(self.done_at.items())},
+                "target_found_s": dict(sorted(self.found_at.items())),
                 "target_way_m": [None if w is None else round(w, 2) for w in ways],
                 "first_in_state_s": dict(self.first_in_state),
                 "estimate_error_m": self._estimate_error(world),

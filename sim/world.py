@@ -137,7 +137,7 @@ class World:
         self.rids = [r.rid for r in self.robots]
         self._carrying: dict[tuple[str, bool], tuple[np.ndarray, list[int]]] = {}
         # each robot's radiation detection range, by its kind
-        self._sensing = np.array([scenario.guide_sensing_m if r.kind.name == "guide" else scenario.worker_sensing_m
+        self.sensing_m = np.array([scenario.guide_sensing_m if r.kind.name == "guide" else scenario.worker_sensing_m
                                   for r in self.robots])
         # Buzz reads globals only by names compiled into the program, so a sensor whose
         # global the script never names need not be published; it is computed only if
@@ -299,7 +299,7 @@ class World:
             fill_ranger("ultrasound", sensors.RangerSpec(sensors.ULTRASOUND.angles, sensors.ULTRASOUND.min_m,
                                                          sensors.ULTRASOUND.max_m, noise.get("ultrasound_m", 0.0)))
         if wanted("radiation").any():
-            fill("radiation", sensors.radiation(poses, self.arena.targets, self._sensing))
+            fill("radiation", sensors.radiation(poses, self.arena.targets, self.sensing_m))
         if wanted("beacon").any():
             fill("beacon", sensors.beacon(poses, self.arena.home, self.rng, noise_db=noise.get("beacon_db", 0.0)))
         lidar_robots = np.flatnonzero(wanted("lidar"))

@@ -23,18 +23,32 @@ class Stopped(BaseException):
     a run in this process that it interrupts is not recorded as a broken run."""
 
 
-@contextmanager
-def stop_on_sigterm():
+class StopRequest:
     """SIGTERM ends the sweep as Ctrl-C does, saving every finished run (Python's default
-    for SIGTERM is to die at once, losing the rows not yet written)."""
-    def stop(signum, frame):
-        raise Stopped()
+    for SIGTERM is to die at once, losing the rows not yet written).
 
-    previous = signal.signal(signal.SIGTERM, stop)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    The handler raises ``Stopped`` wherever the main thread is, and Python drops an
+    exception raised while it runs a finaliser ("Exception ignored in ..."), so the request
+    is also remembered and raised again once the next run is saved (``check``)."""
+
+    def __init__(self) -> None:
+        self.requested = False
+
+    @contextmanager
+    def handled(self):
+        def stop(signum, frame):
+            self.requested = True
+            raise Stopped()
+
+        previous = signal.signal(signal.SIGTERM, stop)
+        try:
+            yield self
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+
+    def check(self) -> None:
+        if self.requested:
+            raise Stopped()
 
 
 def add_arguments(p) -> None:
@@ -112,12 +126,15 @@ def execute(args, sweep, store, output: str) -> int:
         return 2
     show = not args.quiet and sys.stderr.isatty()
 
+    stop = StopRequest()
+
     def on_row(row: dict) -> None:
         if not args.quiet and not show:
             print(describe(row), file=sys.stderr)
+        stop.check()
 
     try:
-        with stop_on_sigterm():
+        with stop.handled():
             summary = run_sweep(sweep, store, backend, retry_errors=args.retry_errors,
                                 progress=progress_bar if show else None, on_row=on_row, limit=args.limit)
     except BuzzError as err:          # the sweep's script does not compile

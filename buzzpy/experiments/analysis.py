@@ -129,6 +129,30 @@ def time_split(df: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+def find_times(df: pd.DataFrame) -> pd.DataFrame:
+    """Per configuration with several targets, the time to find them (the paper's C18, Fig.
+    6 G): each run's mean over the targets some robot detected, then the mean over runs,
+    beside the share of targets found at all (a target never found has no time; a mean over
+    the found ones alone would flatter the configurations that find few). Only runs that
+    recorded the targets' find times count."""
+    ok = valid(df)
+    if "target_found_s" not in ok:
+        return pd.DataFrame()
+    ok = ok[ok["targets"] > 1]
+    by = config(df) + ([] if "targets" in config(df) else ["targets"])
+    rows = []
+    for key, group in ok.groupby(by, sort=True):
+        found = [_as_dict(v) for v in group["target_found_s"]]
+        if not any(found):
+            continue
+        per_run = [sum(f.values()) / len(f) for f in found if f]
+        rows.append({**dict(zip(by, key)), "runs": len(group),
+                     "targets_found": sum(len(f) for f in found) / float(group["targets"].sum()),
+                     "mean_find_time_s": sum(per_run) / len(per_run),
+                     "successes": int(group["success"].sum())})
+    return pd.DataFrame(rows)
+
+
 def _as_dict(value) -> dict:
     """A dict column as the store keeps it (JSON text) or as a run made it; empty for a row
     made before the column was (read back as NaN)."""

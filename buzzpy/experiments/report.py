@@ -238,6 +238,12 @@ def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
                   "search_s: to the first detection; home_s: the finder locating the source, going home "
                   "and waiting for the quorum; recruit_s: the bidding for the chain's slots; walk_s: the "
                   "chain's walk to the target, until the required workers are in its zone.", ""]
+    found = analysis.find_times(df)
+    if not found.empty:
+        lines += ["## Time to find the targets, with several (paper Fig. 6 G)", "", _markdown_table(found), "",
+                  "targets_found: the share of the targets some robot detected before the run ended; "
+                  "mean_find_time_s: each run's mean time to the first detection of each target found, "
+                  "averaged over the runs (the paper finds it about constant across targets and guides).", ""]
     reasons = analysis.failure_reasons(df)
     lines += ["## Why runs failed", "", _markdown_table(reasons), ""]
     hier = df[df["strategy"] == "hierarchical"]

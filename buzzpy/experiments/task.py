@@ -52,6 +52,7 @@ def row_from_record(run, record: dict, program: Program | None = None) -> dict:
             "mean_neighbour_count": _float_or_none(m.get("mean_neighbour_count")),
             "robot_cost": int(m.get("robot_cost", sum(r["cost"] for r in record["robots"]))),
             "target_done_s": {str(k): float(v) for k, v in (m.get("target_done_s") or {}).items()},
+            "target_found_s": {str(k): float(v) for k, v in (m.get("target_found_s") or {}).items()},
             "workers_at_targets": [int(v) for v in m.get("workers_at_targets", [])],
             "target_way_m": _mean_way(m.get("target_way_m")),
             "estimate_error_m": _float_or_none(m.get("estimate_error_m")),
@@ -74,7 +75,7 @@ def error_row(run, message: str, program: Program | None = None) -> dict:
     return {**point_columns(run), "status": "error", "reason": "error", "success": False, "error": message,
             "mission_time_s": None, "normalised_time": None, "first_detection_s": None, "explored_area": None,
             "explored_area_fine": None, "coverage_window_s": None, "coverage_increments": [], "mean_neighbour_distance_m": None,
-            "mean_neighbour_count": None, "robot_cost": None, "target_done_s": {}, "workers_at_targets": [],
+            "mean_neighbour_count": None, "robot_cost": None, "target_done_s": {}, "target_found_s": {}, "workers_at_targets": [],
             "target_way_m": None, "estimate_error_m": None, "first_in_state_s": {},
             "bytes_sent": None, "robot_errors": None, "wall_time_s": None, "host": socket.gethostname(),
             **provenance.describe(program)}

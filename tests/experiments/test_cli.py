@@ -99,3 +99,25 @@ def test_sigterm_stops_a_sweep_keeping_its_finished_runs(tmp_path):
     import pyarrow.parquet as pq
     statuses = [r["status"] for r in pq.read_table(tmp_path / "r.parquet").to_pylist()]
     assert len(statuses) == saved and "error" not in statuses      # the run it cut short is not a broken run
+
+
+def test_a_sigterm_dropped_where_it_landed_still_stops_the_sweep_once_the_next_run_is_saved():
+    """Python drops an exception raised in a finaliser; a SIGTERM that lands in one must
+    still stop the sweep, at the next saved run, not be lost."""
+    import os
+    import signal
+    import time
+
+    from buzzpy.cli.sweep_cmd import Stopped, StopRequest
+    stop = StopRequest()
+    stop.check()                                   # nothing asked yet
+    before = signal.getsignal(signal.SIGTERM)
+    with stop.handled():
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1.0)
+        except Stopped:
+            pass                                   # as "Exception ignored in ..." would
+        with pytest.raises(Stopped):
+            stop.check()
+    assert signal.getsignal(signal.SIGTERM) is before     # the handler is put back

@@ -185,3 +185,27 @@ def test_the_time_splits_into_search_way_home_recruiting_and_the_chains_walk(tmp
     report = open(write_report(path, str(tmp_path / "out"))).read()
     assert "## Where the time goes" in report
     assert "| hierarchical | urban | 30 | 2 | 10 | 2 | 110 | 80 | 20 | 140 |" in report   # seconds, not 1e+02
+
+
+def test_with_several_targets_the_time_to_find_them_counts_the_targets_never_found(tmp_path):
+    """C18: each run's mean over the targets found, then over runs; the share found beside it.
+    Single-target runs and rows from before the column are left out."""
+    rows = [{**row(1, "hierarchical", "urban", 60, 2, 10, False, 3600), "targets": 4,
+             "target_found_s": {"0": 100.0, "1": 300.0}},
+            {**row(2, "hierarchical", "urban", 60, 2, 10, True, 3000), "targets": 4,
+             "target_found_s": {"0": 200.0, "1": 400.0, "2": 600.0, "3": 800.0}},
+            {**row(3, "hierarchical", "urban", 60, 2, 10, True, 900), "target_found_s": {"0": 50.0}},
+            {**row(4, "hierarchical", "urban", 60, 2, 10, True, 950), "targets": 4}]   # before the column
+    path = str(tmp_path / "t.parquet")
+    store = ResultStore(path, flush_every_s=0)
+    for r in rows:
+        store.add(r)
+    store.flush()
+    found = analysis.find_times(analysis.load(path))
+    assert len(found) == 1
+    one = found.iloc[0]
+    assert one.targets == 4 and one.runs == 3
+    assert one.targets_found == pytest.approx(6 / 12)
+    assert one.mean_find_time_s == pytest.approx((200 + 500) / 2)
+    text = open(write_report(path, str(tmp_path / "out"))).read()
+    assert "Time to find the targets" in text

@@ -23,6 +23,9 @@ def test_hierarchical_mission_succeeds_in_a_small_urban_arena():
     m = record["metrics"]
     assert m["workers_at_targets"][0] >= 10
     assert m["first_detection_s"] is not None and m["first_detection_s"] <= record["sim_time_s"]
+    # the one target's find time is the first detection, read to the second
+    assert list(m["target_found_s"]) == [0]
+    assert m["first_detection_s"] <= m["target_found_s"][0] <= m["first_detection_s"] + 1.0
     assert 0 < m["explored_area"] <= 1
     assert all(r["error"] is None for r in record["robots"])
     assert record["traffic"]["malformed_packets"] == 0
@@ -52,7 +55,8 @@ def test_a_timeout_says_how_many_workers_reached_the_zone_before_they_drifted_ou
     host.first_detection = Detection(10.0, 0)
     robots = [SimpleNamespace(kind=SimpleNamespace(name="worker"), robot=SimpleNamespace(alive=True)) for _ in range(10)]
     world = SimpleNamespace(steps=10, time_s=1.0, robots=robots, arena=Arena(np.zeros((60, 60), dtype=bool), 1.0, targets=[(0.5, 0.5)]),
-                            scenario=SimpleNamespace(time_limit_s=3.0, step_hz=10.0), poses=np.zeros((10, 3)))
+                            scenario=SimpleNamespace(time_limit_s=3.0, step_hz=10.0), poses=np.zeros((10, 3)),
+                            sensing_m=np.full(10, 5.0))
     world.poses[6:, 0] = 50.0                               # six in the zone, four far away
     assert host.check(world) is None
     world.steps, world.poses[:, 0] = 20, 50.0               # at the limit: all have drifted out
@@ -76,7 +80,7 @@ def test_the_record_says_how_far_from_the_source_the_finders_estimate_lay():
     finder, other = SimpleNamespace(source_estimate=None), SimpleNamespace(source_estimate=None)
     host.agents = {0: finder, 1: other}
     worker = SimpleNamespace(kind=SimpleNamespace(name="worker"), robot=SimpleNamespace(alive=True))
-    world = SimpleNamespace(steps=10, time_s=1.0, robots=[worker], poses=np.zeros((1, 3)),
+    world = SimpleNamespace(steps=10, time_s=1.0, robots=[worker], poses=np.zeros((1, 3)), sensing_m=np.full(1, 5.0),
                             arena=Arena(np.zeros((30, 30), dtype=bool), 1.0, targets=[(20.0, 20.0), (5.0, 5.0)]),
                             scenario=SimpleNamespace(time_limit_s=100.0, step_hz=10.0))
     host.check(world)
