@@ -387,3 +387,51 @@ def test_the_chain_is_led_to_the_estimate_the_finder_refined_on_its_way_home():
     assert stand_ins.estimates > 1                  # it measured again on its way home
     assert stand_ins.led_to == {(20.0, 20.0)}       # the leader never went to the first place
     assert h.robots[0].vm.globals["state"] in ("lead", "done")
+
+
+def _guide_vm(estimate):
+    """One guide's VM running the mission script with stand-in natives, between steps."""
+    def setup(robot):
+        vm = robot.vm
+        vm.set_global("robot_type", "guide")
+        vm.set_global("n_guides", 2)
+        vm.set_global("n_targets", 4)
+        vm.set_global("radiation", {"detected": 0, "intensity": 0.0})
+        vm.set_global("pose", {"position": {"x": 30.0, "y": 30.0}, "orientation": {"yaw": 0.0}})
+        for name, fn in {"hold": lambda: None, "explore": lambda: 1, "seek_target": lambda: 0,
+                         "target_estimate": lambda: estimate, "go_home": lambda: 0,
+                         "approach_home": lambda: None, "forget_target": lambda: None,
+                         "go_to": lambda x, y, speed=None: 0}.items():
+            vm.register(name, fn)
+    harness = graph_harness(compile_file(str(MISSION)), 1, "full", setup=setup)
+    harness.run(2)
+    assert harness.errors == []
+    return harness.robots[0].vm
+
+
+def test_with_several_targets_a_guide_waiting_for_a_gone_chain_keeps_its_find_for_the_next_round():
+    """Two guides out of range of each other both put their find as round 0's target; the
+    chain cleans up the other one. When the next round reaches the guide still waiting at
+    home, its find becomes that round's target and it takes it to the chain; a find where the
+    chain cleaned up is no news."""
+    vm = _guide_vm({"x": 30.0, "y": 58.0})              # this guide's find: the north target
+    vm.set_global("state", "recruit")
+    vm.call("note_cleaned", 58.0, 30.0)                   # the chain cleaned up the east one
+    assert vm.call("near_cleaned", 57.0, 31.0) == 1 and vm.call("near_cleaned", 30.0, 58.0) == 0
+    vm.set_global("pose", {"position": {"x": 30.0, "y": 57.0}, "orientation": {"yaw": 0.0}})
+    assert vm.call("near_known_target") == 0               # nothing known there yet
+    vm.call("start_round", 1)
+    assert vm.get_global("state") == "report" and vm.get_global("round") == 1
+    assert vm.call("near_known_target") == 1               # its find is round 1's target now
+    again = _guide_vm({"x": 57.5, "y": 30.5})           # a guide that found the cleaned one
+    again.set_global("state", "recruit")
+    again.call("note_cleaned", 58.0, 30.0)
+    again.call("start_round", 1)
+    assert again.get_global("state") == "explore"
+
+
+def test_a_spare_guide_of_the_chain_takes_the_next_round_home():
+    vm = _guide_vm(None)
+    vm.set_global("state", "committed")
+    vm.call("start_round", 1)
+    assert vm.get_global("state") == "herald" and vm.get_global("mission") == "search"
