@@ -216,6 +216,14 @@ def _provenance_lines(df: pd.DataFrame) -> list[str]:
     return lines + [""]
 
 
+def _optional_table(title: str, table: pd.DataFrame, note: str) -> list[str]:
+    """A section with a heading, the table and what its columns mean; nothing at all when
+    the results hold none of the runs it needs."""
+    if table.empty:
+        return []
+    return [f"## {title}", "", _markdown_table(table), "", note, ""]
+
+
 def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
     lines = ["## Per configuration, with the paper's values", ""]
     if table.empty:
@@ -232,18 +240,16 @@ def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
                  "source the first guide to find it placed it (where the chain is led)." if "target_way_m" in table else ""),
               ""]
     lines += ["## What the paper claims about success", ""] + [f"- {c}" for c in paper.SUCCESS_CLAIMS] + [""]
-    split = analysis.time_split(df)
-    if not split.empty:
-        lines += ["## Where the time goes (successful runs with guides)", "", _markdown_table(split), "",
-                  "search_s: to the first detection; home_s: the finder locating the source, going home "
-                  "and waiting for the quorum; recruit_s: the bidding for the chain's slots; walk_s: the "
-                  "chain's walk to the target, until the required workers are in its zone.", ""]
-    found = analysis.find_times(df)
-    if not found.empty:
-        lines += ["## Time to find the targets, with several (paper Fig. 6 G)", "", _markdown_table(found), "",
-                  "targets_found: the share of the targets some robot detected before the run ended; "
-                  "mean_find_time_s: each run's mean time to the first detection of each target found, "
-                  "averaged over the runs (the paper finds it about constant across targets and guides).", ""]
+    lines += _optional_table(
+        "Where the time goes (successful runs with guides)", analysis.time_split(df),
+        "search_s: to the first detection; home_s: the finder locating the source, going home "
+        "and waiting for the quorum; recruit_s: the bidding for the chain's slots; walk_s: the "
+        "chain's walk to the target, until the required workers are in its zone.")
+    lines += _optional_table(
+        "Time to find the targets, with several (paper Fig. 6 G)", analysis.find_times(df),
+        "targets_found: the share of the targets some robot detected before the run ended; "
+        "mean_find_time_s: each run's mean time to the first detection of each target found, "
+        "averaged over the runs (the paper finds it about constant across targets and guides).")
     reasons = analysis.failure_reasons(df)
     lines += ["## Why runs failed", "", _markdown_table(reasons), ""]
     hier = df[df["strategy"] == "hierarchical"]
