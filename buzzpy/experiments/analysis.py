@@ -138,7 +138,8 @@ def find_times(df: pd.DataFrame) -> pd.DataFrame:
     ok = valid(df)
     if "target_found_s" not in ok:
         return pd.DataFrame()
-    ok = ok[ok["targets"] > 1]
+    recorded = ok["target_found_s"].map(lambda v: isinstance(v, (str, dict)))   # null: made before the column
+    ok = ok[(ok["targets"] > 1) & recorded]
     by = config(df) + ([] if "targets" in config(df) else ["targets"])
     rows = []
     for key, group in ok.groupby(by, sort=True):

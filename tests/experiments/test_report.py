@@ -204,8 +204,8 @@ def test_with_several_targets_the_time_to_find_them_counts_the_targets_never_fou
     found = analysis.find_times(analysis.load(path))
     assert len(found) == 1
     one = found.iloc[0]
-    assert one.targets == 4 and one.runs == 3
-    assert one.targets_found == pytest.approx(6 / 12)
+    assert one.targets == 4 and one.runs == 2
+    assert one.targets_found == pytest.approx(6 / 8)
     assert one.mean_find_time_s == pytest.approx((200 + 500) / 2)
     text = open(write_report(path, str(tmp_path / "out"))).read()
     assert "Time to find the targets" in text
