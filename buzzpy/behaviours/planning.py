@@ -163,8 +163,10 @@ def _closed_off(block: list, w: int, s: int, g: int) -> bool:
     """True when no way leads from ``s`` to ``g``, found out from the goal's side: the goal
     is blocked, or its open region is small and closed off. A* finds that only once it has
     searched everything it can reach from the start, the whole map; a guide waiting at a
-    home crowded by other robots (walls on its map) asked for a way home every step, and
-    those failing searches were 40 % of a failing run's time (street seed 2, 10 guides).
+    crowded home, whose map closed its goal off in a region of a few dozen cells, asked for
+    a way home every step, and those failing searches were 40 % of a failing run's time
+    (street seed 2, 10 guides). The goal's region is flooded like ``sim.arena``'s
+    ``reachable_from``, but on the search's flat cells and stopped at a bound.
     A diagonal step needs both cells beside it open, so the 8-connected moves join exactly
     the cells that the four straight moves do. False when undecided (a larger region)."""
     if g == s:
