@@ -1,13 +1,14 @@
-"""A guide's cost field: buzzpy's Dijkstra against scipy's compiled one, side by side.
+"""A guide's cost field: buzzpy's Dijkstra in Python against scipy's compiled one, side by side.
 
     python bench/cost_field.py [--sizes 30 60 120] [--repeat 3]
 
-At 60 m a guide's frontier choice (one cost field from where it stands, every 5 s) is about
-a third of a mission's time, so this is what a compiled search would win. The grid is a
-street map at the guides' 0.2 m cells, fully known (the largest field a guide computes),
-walls' neighbours priced as the guides price them. scipy is not a dependency: without it
-the script says so. Prints each search's best time, their ratio, and how many cells get
-bit for bit the same cost (scipy adds a step and a cell's price in one sum, buzzpy in two).
+At 60 m a guide's frontier choice (one cost field from where it stands, every 5 s) was
+about a third of a mission's time in Python; ``buzzpy.behaviours.planning`` uses scipy's
+Dijkstra when scipy is installed and its own search otherwise. The grid is a street map at
+the guides' 0.2 m cells, fully known (the largest field a guide computes), walls'
+neighbours priced as the guides price them. Prints each search's best time, their ratio,
+and whether the two fields are the same to the bit (they should be: both add a move and a
+cell's price first, then the cost so far).
 """
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
-from buzzpy.behaviours.planning import SQRT2, _prepare, cost_field  # noqa: E402
+from buzzpy.behaviours import planning  # noqa: E402
 from buzzpy.sim.arenas import ArenaSpec, build  # noqa: E402
 
 GUIDE_CELL_M = 0.2
@@ -45,36 +46,13 @@ def guide_grid(size_m: float) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
     return blocked, extra, start
 
 
-def scipy_field(blocked: np.ndarray, start: tuple[int, int], extra: np.ndarray):
-    """The same field by scipy.sparse.csgraph: the 8-connected grid (no corner cutting) as a
-    sparse graph with eight slots a cell, a missing move an infinite weight."""
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import dijkstra
-    blocked = _prepare(blocked, start)
-    rows, cols = blocked.shape
-    w = cols + 2
-    padded = np.ones((rows + 2, w), dtype=bool)
-    padded[1:-1, 1:-1] = blocked
-    open_ = ~padded.ravel()
-    price = np.zeros((rows + 2, w))
-    price[1:-1, 1:-1] = extra
-    price = price.ravel()
-    n = open_.size
-    inner = np.arange(w + 1, n - w - 1)
-    moves = [(1, 1.0, None), (-1, 1.0, None), (w, 1.0, None), (-w, 1.0, None),
-             (w + 1, SQRT2, (1, w)), (w - 1, SQRT2, (-1, w)), (1 - w, SQRT2, (1, -w)), (-1 - w, SQRT2, (-1, -w))]
-    targets = np.repeat(np.arange(n, dtype=np.int32)[:, None], 8, axis=1)
-    weights = np.full((n, 8), np.inf)
-    for slot, (offset, step, beside) in enumerate(moves):
-        j = inner + offset
-        ok = open_[inner] & open_[j]
-        if beside is not None:
-            ok &= open_[inner + beside[0]] & open_[inner + beside[1]]
-        targets[inner, slot] = j
-        weights[inner[ok], slot] = step + price[j[ok]]
-    graph = csr_matrix((weights.ravel(), targets.ravel(), np.arange(0, 8 * n + 1, 8)), shape=(n, n))
-    source = (start[1] + 1) * w + start[0] + 1
-    return dijkstra(graph, indices=source).reshape(rows + 2, w)[1:-1, 1:-1]
+def python_field(blocked: np.ndarray, start: tuple[int, int], extra: np.ndarray) -> np.ndarray:
+    """The field as a robot's host without scipy computes it."""
+    compiled, planning.compiled_dijkstra = planning.compiled_dijkstra, None
+    try:
+        return planning.cost_field(blocked, start, extra)
+    finally:
+        planning.compiled_dijkstra = compiled
 
 
 def best_of(repeat: int, fn, *args):
@@ -91,24 +69,20 @@ def main() -> int:
     parser.add_argument("--sizes", type=float, nargs="+", default=[30, 60, 120])
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
-    try:
-        import scipy  # noqa: F401
-    except ImportError:
-        print("scipy is not installed: only buzzpy's search can be timed")
-        scipy = None
-    print(f"{'arena':>8} {'cells':>8} {'open':>8} {'buzzpy ms':>10} {'scipy ms':>9} {'ratio':>6} {'same bits':>9}")
+    if planning.compiled_dijkstra is None:
+        print("scipy is not installed: only buzzpy's Python search can be timed")
+    print(f"{'arena':>8} {'cells':>8} {'open':>8} {'python ms':>10} {'scipy ms':>9} {'ratio':>6} {'same bits':>9}")
     for size in args.sizes:
         blocked, extra, start = guide_grid(size)
-        ours_s, ours = best_of(args.repeat, cost_field, blocked, start, extra)
+        ours_s, ours = best_of(args.repeat, python_field, blocked, start, extra)
         line = f"{size:>6g} m {blocked.size:>8} {int((~blocked).sum()):>8} {ours_s * 1e3:>10.1f}"
-        if scipy is not None:
-            theirs_s, theirs = best_of(args.repeat, scipy_field, blocked, start, extra)
-            reached = np.isfinite(ours)
-            if (reached != np.isfinite(theirs)).any():
-                print(f"{size:g} m: the two searches reach different cells")
+        if planning.compiled_dijkstra is not None:
+            theirs_s, theirs = best_of(args.repeat, planning.cost_field, blocked, start, extra)
+            same = np.array_equal(ours, theirs)
+            line += f" {theirs_s * 1e3:>9.1f} {ours_s / theirs_s:>6.1f} {'yes' if same else 'NO':>9}"
+            if not same:
+                print(line)
                 return 1
-            same = float((ours[reached] == theirs[reached]).mean())
-            line += f" {theirs_s * 1e3:>9.1f} {ours_s / theirs_s:>6.1f} {same:>9.4f}"
         print(line)
     return 0
 

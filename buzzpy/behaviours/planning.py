@@ -3,6 +3,12 @@
 Blocked cells (obstacles inflated by the robot's radius and a margin) cannot be
 entered; moves are 8-connected without cutting corners; diagonal steps cost sqrt(2).
 One field serves many queries: the cost to every frontier, and the path to any goal.
+
+Entering a cell costs the move plus the cell's price, added first (``move + price``) and
+then to the cost so far: scipy's compiled Dijkstra adds edge weights that way, so with or
+without scipy a field is the same to the bit. The field is the one fixed point of "a
+cell's cost is the least, over the cells a move leads from, of their cost + (move +
+price)" (every move adds at least 1), which every correct search order reaches.
 """
 from __future__ import annotations
 
@@ -11,6 +17,12 @@ import math
 from array import array
 
 import numpy as np
+
+try:                                     # a guide's frontier choice, 4-5x faster compiled
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra as compiled_dijkstra
+except ImportError:                      # a robot's host without scipy plans in Python
+    compiled_dijkstra = None
 
 SQRT2 = math.sqrt(2.0)
 STEPS = [(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
@@ -39,7 +51,7 @@ def _prepare(blocked: np.ndarray, start: tuple[int, int]) -> np.ndarray:
 
 
 def _search(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] | None,
-            extra_cost: np.ndarray | None, max_cost: float) -> np.ndarray:
+            extra_cost: np.ndarray | None) -> np.ndarray:
     """Dijkstra (no goal) or A* with the octile heuristic (goal), on the smallest window of
     the grid that holds every open cell: a guide's map of a 120 m arena has 360,000 cells,
     of which it has seen a few thousand, and blocked cells outside the window change nothing."""
@@ -52,7 +64,7 @@ def _search(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] |
     window = (slice(r0, r1), slice(c0, c1))
     extra = extra_cost[window] if extra_cost is not None else None
     local_goal = (goal[0] - c0, goal[1] - r0) if goal is not None else None
-    dist = _search_window(blocked[window], (start[0] - c0, start[1] - r0), local_goal, extra, max_cost)
+    dist = _search_window(blocked[window], (start[0] - c0, start[1] - r0), local_goal, extra)
     if dist.shape == blocked.shape:
         return dist
     field_ = np.full(blocked.shape, math.inf)
@@ -61,7 +73,7 @@ def _search(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] |
 
 
 def _search_window(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int] | None,
-                   extra_cost: np.ndarray | None, max_cost: float) -> np.ndarray:
+                   extra_cost: np.ndarray | None) -> np.ndarray:
     """The search itself, on flat indices of the grid padded with a blocked border (so that
     neighbours never leave it). Flat indices order cells as (y, x) do in any window, so the
     heap breaks ties alike whatever the window."""
@@ -69,59 +81,102 @@ def _search_window(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int,
     padded = np.ones((rows + 2, cols + 2), dtype=bool)
     padded[1:-1, 1:-1] = blocked
     w = cols + 2
-    block = padded.ravel().tolist()
-    ep = np.zeros((rows + 2, cols + 2))
+    price = np.zeros((rows + 2, cols + 2))
     if extra_cost is not None:
-        ep[1:-1, 1:-1] = extra_cost
-    extra = array("d", ep.ravel().tobytes())  # indexed like a list, made by one copy
-    # (c + step) + 0.0 is c + step exactly: no extra cost is an extra cost of zero
-    dist = [math.inf] * len(block)
+        price[1:-1, 1:-1] = extra_cost
     s = (start[1] + 1) * w + start[0] + 1
-    dist[s] = 0.0
-    if goal is None:
-        _dijkstra(block, extra, w, s, dist, max_cost)
+    if goal is None and compiled_dijkstra is not None:
+        dist = _compiled_field(padded.ravel(), price.ravel(), w, s)
     else:
-        g = (goal[1] + 1) * w + goal[0] + 1
-        if not _closed_off(block, w, s, g):
-            _astar(block, extra, w, s, g, dist)
-    return np.fromiter(dist, dtype=float, count=len(dist)).reshape(rows + 2, cols + 2)[1:-1, 1:-1]
+        dist = _python_search(padded, price, s, None if goal is None else (goal[1] + 1) * w + goal[0] + 1)
+    return dist.reshape(rows + 2, cols + 2)[1:-1, 1:-1]
 
 
-def _dijkstra(block: list, extra: array, w: int, s: int, dist: list, max_cost: float) -> None:
+def _moves(w: int) -> list[tuple[int, float, tuple[int, int] | None]]:
+    """The eight moves on flat indices of a grid ``w`` cells wide: (offset, length, the two
+    cells beside a diagonal, which must both be open: no corner cutting)."""
+    return [(1, 1.0, None), (-1, 1.0, None), (w, 1.0, None), (-w, 1.0, None),
+            (w + 1, SQRT2, (1, w)), (w - 1, SQRT2, (-1, w)), (1 - w, SQRT2, (1, -w)), (-1 - w, SQRT2, (-1, -w))]
+
+
+def _compiled_field(block: np.ndarray, price: np.ndarray, w: int, s: int) -> np.ndarray:
+    """Every cell's cost by scipy's Dijkstra, on a graph of the open cells alone (a guide's
+    map is mostly blocked or unknown). Each cell has a row of eight edges, one a move, which
+    weighs the move + the price of its end; a move that is not open is an edge to the cell
+    itself of infinite weight, so the rows are laid out without sorting."""
+    open_ = ~block
+    cells = np.flatnonzero(open_)
+    n = len(cells)
+    index = np.zeros(block.size, dtype=np.int32)
+    index[cells] = np.arange(n, dtype=np.int32)
+    itself = np.arange(n, dtype=np.int32)
+    targets = np.empty((8, n), dtype=np.int32)       # a row a move; transposed below
+    weights = np.empty((8, n))
+    for slot, (offset, length, beside) in enumerate(_moves(w)):
+        ends = cells + offset
+        ok = open_[ends]
+        if beside is not None:
+            ok &= open_[cells + beside[0]] & open_[cells + beside[1]]
+        targets[slot] = np.where(ok, index[ends], itself)
+        weights[slot] = np.where(ok, length + price[ends], math.inf)
+    targets, weights = targets.T.ravel(), weights.T.ravel()
+    graph = csr_matrix((weights, targets, np.arange(0, 8 * n + 1, 8, dtype=np.int32)), shape=(n, n))
+    dist = np.full(block.size, math.inf)
+    dist[cells] = compiled_dijkstra(graph, directed=True, indices=int(index[s]))
+    return dist
+
+
+def _python_search(padded: np.ndarray, price: np.ndarray, s: int, g: int | None) -> np.ndarray:
+    """Dijkstra (no goal ``g``) or A* in Python, on lists: what a list index costs is what
+    the inner loops are made of."""
+    w = padded.shape[1]
+    block = padded.ravel().tolist()
+    straight = array("d", (1.0 + price).ravel().tobytes())   # move + price, as the compiled search adds
+    diagonal = array("d", (SQRT2 + price).ravel().tobytes())
+    dist = [math.inf] * len(block)
+    dist[s] = 0.0
+    if g is None:
+        _dijkstra(block, straight, diagonal, w, s, dist)
+    elif not _closed_off(block, w, s, g):
+        _astar(block, straight, diagonal, w, s, g, dist)
+    return np.fromiter(dist, dtype=float, count=len(dist))
+
+
+def _dijkstra(block: list, straight: array, diagonal: array, w: int, s: int, dist: list) -> None:
     """Every cell's cost into ``dist``. Written out move by move, the four straight moves'
-    open cells reused by the diagonals: this loop is most of a guide's planning time."""
+    open cells reused by the diagonals: without scipy this loop is most of a guide's
+    planning time."""
     heap = [(0.0, s)]
     push, pop = heapq.heappush, heapq.heappop
     while heap:
         c, i = pop(heap)
-        if c > dist[i] or c > max_cost:
+        if c > dist[i]:
             continue
-        one, diagonal = c + 1.0, c + SQRT2
         j = i + 1
         east = not block[j]
         if east:
-            nc = one + extra[j]
+            nc = c + straight[j]
             if nc < dist[j]:
                 dist[j] = nc
                 push(heap, (nc, j))
         j = i - 1
         west = not block[j]
         if west:
-            nc = one + extra[j]
+            nc = c + straight[j]
             if nc < dist[j]:
                 dist[j] = nc
                 push(heap, (nc, j))
         j = i + w
         north = not block[j]
         if north:
-            nc = one + extra[j]
+            nc = c + straight[j]
             if nc < dist[j]:
                 dist[j] = nc
                 push(heap, (nc, j))
         j = i - w
         south = not block[j]
         if south:
-            nc = one + extra[j]
+            nc = c + straight[j]
             if nc < dist[j]:
                 dist[j] = nc
                 push(heap, (nc, j))
@@ -129,26 +184,26 @@ def _dijkstra(block: list, extra: array, w: int, s: int, dist: list, max_cost: f
         if north:
             j = i + w + 1
             if east and not block[j]:
-                nc = diagonal + extra[j]
+                nc = c + diagonal[j]
                 if nc < dist[j]:
                     dist[j] = nc
                     push(heap, (nc, j))
             j = i + w - 1
             if west and not block[j]:
-                nc = diagonal + extra[j]
+                nc = c + diagonal[j]
                 if nc < dist[j]:
                     dist[j] = nc
                     push(heap, (nc, j))
         if south:
             j = i - w + 1
             if east and not block[j]:
-                nc = diagonal + extra[j]
+                nc = c + diagonal[j]
                 if nc < dist[j]:
                     dist[j] = nc
                     push(heap, (nc, j))
             j = i - w - 1
             if west and not block[j]:
-                nc = diagonal + extra[j]
+                nc = c + diagonal[j]
                 if nc < dist[j]:
                     dist[j] = nc
                     push(heap, (nc, j))
@@ -187,7 +242,7 @@ def _closed_off(block: list, w: int, s: int, g: int) -> bool:
     return True
 
 
-def _astar(block: list, extra: array, w: int, s: int, g: int, dist: list) -> None:
+def _astar(block: list, straight: array, diagonal: array, w: int, s: int, g: int, dist: list) -> None:
     """Costs into ``dist`` until the goal cell ``g`` is settled, with the octile heuristic."""
     gx, gy = g % w, g // w
 
@@ -195,8 +250,8 @@ def _astar(block: list, extra: array, w: int, s: int, g: int, dist: list) -> Non
         dx, dy = abs(i % w - gx), abs(i // w - gy)
         return (dx + dy) + (SQRT2 - 2) * min(dx, dy)
 
-    straight = (1, -1, w, -w)
-    diagonal = ((1 + w, 1, w), (1 - w, 1, -w), (-1 + w, -1, w), (-1 - w, -1, -w))
+    straight_steps = (1, -1, w, -w)
+    diagonal_steps = ((1 + w, 1, w), (1 - w, 1, -w), (-1 + w, -1, w), (-1 - w, -1, -w))
     heap = [(h(s), 0.0, s)]
     push, pop = heapq.heappush, heapq.heappop
     while heap:
@@ -205,35 +260,34 @@ def _astar(block: list, extra: array, w: int, s: int, g: int, dist: list) -> Non
             continue
         if i == g:
             break
-        for step in straight:
+        for step in straight_steps:
             j = i + step
             if not block[j]:
-                nc = c + 1.0 + extra[j]
+                nc = c + straight[j]
                 if nc < dist[j]:
                     dist[j] = nc
                     push(heap, (nc + h(j), nc, j))
-        for step, a, b in diagonal:
+        for step, a, b in diagonal_steps:
             j = i + step
             if not block[j] and not block[i + a] and not block[i + b]:   # no corner cutting
-                nc = c + SQRT2 + extra[j]
+                nc = c + diagonal[j]
                 if nc < dist[j]:
                     dist[j] = nc
                     push(heap, (nc + h(j), nc, j))
 
 
-def cost_field(blocked: np.ndarray, start: tuple[int, int], extra_cost: np.ndarray | None = None,
-               max_cost: float = math.inf) -> np.ndarray:
+def cost_field(blocked: np.ndarray, start: tuple[int, int], extra_cost: np.ndarray | None = None) -> np.ndarray:
     """Path cost (in cells) from ``start`` (ix, iy) to every cell; inf where unreachable.
 
     ``extra_cost`` adds a per-cell price for entering it (e.g. unknown cells).
     """
-    return _search(blocked, start, None, extra_cost, max_cost)
+    return _search(blocked, start, None, extra_cost)
 
 
 def astar_field(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int],
                 extra_cost: np.ndarray | None = None) -> np.ndarray:
     """Like ``cost_field`` but stops once ``goal`` is settled (A*): enough for ``path_to(goal)``."""
-    return _search(blocked, start, goal, extra_cost, math.inf)
+    return _search(blocked, start, goal, extra_cost)
 
 
 def path_to(field: np.ndarray, goal: tuple[int, int]) -> list[tuple[int, int]] | None:

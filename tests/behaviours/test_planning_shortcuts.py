@@ -9,10 +9,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from buzzpy.behaviours.explorer import Explorer, _goal_cells
 from buzzpy.behaviours.grid import OccupancyGrid, _clusters
+from buzzpy.behaviours import planning
 from buzzpy.behaviours.planning import _evenly, astar_field, cost_field
 
 grids = st.integers(0, 2**32 - 1).map(lambda seed: np.random.default_rng(seed))
@@ -61,6 +63,24 @@ def test_a_goal_closed_off_from_the_start_is_found_unreachable_without_searching
     assert math.isinf(to_goal) == math.isinf(everywhere)
     if math.isfinite(everywhere):
         assert math.isclose(to_goal, everywhere)
+
+
+@settings(max_examples=60, deadline=None)
+@given(grids, st.sampled_from([(12, 15), (40, 50)]))
+def test_the_compiled_field_is_the_python_one_to_the_bit(rng, shape):
+    """A host with scipy and one without plan the same paths: the fields are equal to the
+    bit, prices beside walls included (a last-bit difference breaks frontier ties apart)."""
+    if planning.compiled_dijkstra is None:
+        pytest.skip("scipy is not installed: only the Python search runs")
+    rows, cols = shape
+    blocked = _random_blocked(rng, rows, cols)
+    extra = np.where(rng.random(shape) < 0.3, 2.0, 0.0) + np.where(rng.random(shape) < 0.2, 5.0, 0.0)
+    start = (int(rng.integers(cols)), int(rng.integers(rows)))
+    compiled = cost_field(blocked, start, extra)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(planning, "compiled_dijkstra", None)
+        python = cost_field(blocked, start, extra)
+    assert np.array_equal(compiled, python)
 
 
 def _clusters_cell_by_cell(mask: np.ndarray) -> list[list[tuple[int, int]]]:
