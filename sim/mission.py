@@ -20,6 +20,11 @@ from buzzpy.sim.arena import way_m
 from buzzpy.sim.runner import Outcome
 
 STRATEGIES = ("hierarchical", "egalitarian", "heterogeneous")   # scripts/mission.bzz's params.strategy
+# When a run ends with success: "cleaned", the required workers reached every target (the
+# mission); "found", every target was within some robot's detection range. The paper's
+# measure with several targets is the time to find them (C18), and each target's find time
+# is the same whether the run goes on afterwards or not: "found" ends such runs hours sooner.
+ENDS_WHEN = ("cleaned", "found")
 # What the world must sense every step for the agents (their natives read it).
 SENSED = ("pose", "proximity", "ultrasound", "radiation", "beacon", "lidar")
 
@@ -35,6 +40,11 @@ class MissionParams:
     map_exchange_every: int = 10          # steps between map merges of guides in range
     map_bandwidth_cells: int | None = None  # cells per exchange, None = unlimited (as in the paper)
     give_way: GiveWayParams = field(default_factory=GiveWayParams)  # robots holding still make way
+    ends_when: str = "cleaned"            # one of ENDS_WHEN
+
+    def __post_init__(self) -> None:
+        if self.ends_when not in ENDS_WHEN:
+            raise ValueError(f"ends_when must be one of {', '.join(ENDS_WHEN)}, not {self.ends_when!r}")
 
 
 @dataclass
@@ -158,6 +168,8 @@ class MissionHost:
                 self.done_at[k] = world.time_s
         if counts and len(self.done_at) == len(counts):
             return Outcome("success", "the required workers reached every target")
+        if self.params.ends_when == "found" and counts and len(self.found_at) == len(counts):
+            return Outcome("success", "every target was found")
         if world.steps >= int(round(world.scenario.time_limit_s * world.scenario.step_hz)) - 10:
             return Outcome("failure", self._failure_reason(world, counts))
         return None
@@ -198,6 +210,8 @@ class MissionHost:
     def _failure_reason(self, world, counts) -> str:
         if self.first_detection.time_s is None:
             return "no target found"
+        if self.params.ends_when == "found":
+            return f"timeout: {len(self.found_at)} of {len(counts)} targets found"
         alive = [r for r in world.robots if r.robot.alive]
         if len(alive) < len(world.robots):
             return "robot errors"

@@ -209,7 +209,7 @@ def _strategy(args) -> str | None:
     return None
 
 
-HOST_PARAMS = {"workers_needed"}      # read by the mission's host (sim/runner.py), not only the script
+HOST_PARAMS = {"workers_needed", "ends_when"}      # read by the mission's host (sim/runner.py), not only the script
 
 
 def check_params(args, program) -> None:

@@ -106,3 +106,25 @@ def test_wall_time_limit_ends_a_run_as_an_error(tmp_path):
     # errors are finished runs, unless asked to retry them
     assert run_sweep(sweep, ResultStore(out), InProcess()).ran == 0
     assert run_sweep(sweep, ResultStore(out), InProcess(), retry_errors=True).ran == 1
+
+
+def test_every_shipped_sweep_loads_and_names_only_parameters_that_are_read(request):
+    """A misspelt parameter in a sweep file would be ignored by every one of its runs: each
+    one must be a global the mission script names or one its host reads, as ``buzzpy run
+    --param`` checks."""
+    from pathlib import Path
+
+    from buzzpy.cli.run_cmd import HOST_PARAMS
+    from buzzpy.compiler.driver import compile_file
+
+    root = Path(request.config.rootpath)
+    files = sorted((root / "sweeps").glob("*.toml"))
+    assert files
+    read_by = {}
+    for path in files:
+        for run in load(str(path)).runs:
+            script = run.scenario["script"]
+            if script not in read_by:
+                read_by[script] = set(compile_file(script).strings) | HOST_PARAMS
+            unread = set(run.scenario.get("params", {})) - read_by[script]
+            assert not unread, f"{path.name}, series {run.series}: {sorted(unread)} never read"

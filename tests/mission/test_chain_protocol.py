@@ -430,6 +430,28 @@ def test_with_several_targets_a_guide_waiting_for_a_gone_chain_keeps_its_find_fo
     assert again.get_global("state") == "explore"
 
 
+def test_a_finder_taking_its_find_to_the_chain_does_not_move_it_onto_the_cleaned_target():
+    """Traced (60 m street, 8 targets): a finder reporting to the chain at the last target read
+    that target's radiation, its estimate moved there, and it moved its round's target onto
+    the cleaned one; the chain "cleaned" one place four rounds running."""
+    estimate = {"x": 30.0, "y": 58.0}
+    vm = _guide_vm(estimate)
+    vm.set_global("state", "recruit")
+    vm.call("note_cleaned", 58.0, 30.0)
+    vm.call("start_round", 1)
+    assert vm.get_global("state") == "report"
+    estimate.update(x=57.0, y=31.0)                        # readings of the cleaned target
+    vm.set_global("pose", {"position": {"x": 56.0, "y": 31.0}, "orientation": {"yaw": 0.0}})
+    vm.call("refine_estimate")
+    vm.set_global("pose", {"position": {"x": 30.0, "y": 56.0}, "orientation": {"yaw": 0.0}})
+    assert vm.call("near_known_target") == 1               # its own find is still round 1's target
+    estimate.update(x=30.0, y=52.0)                        # near its own find, it refines as before
+    vm.set_global("pose", {"position": {"x": 30.0, "y": 53.0}, "orientation": {"yaw": 0.0}})
+    vm.call("refine_estimate")
+    vm.set_global("pose", {"position": {"x": 30.0, "y": 46.0}, "orientation": {"yaw": 0.0}})
+    assert vm.call("near_known_target") == 1               # 6 m from the refined place, 12 m from the first
+
+
 def test_a_spare_guide_of_the_chain_takes_the_next_round_home():
     vm = _guide_vm(None)
     vm.set_global("state", "committed")

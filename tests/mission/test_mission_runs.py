@@ -94,3 +94,44 @@ def test_the_record_says_how_far_from_the_source_the_finders_estimate_lay():
     assert host._estimate_error(world) == 5.0
     finder.source_estimate = (20.0, 21.0)                   # the finder's fix on its way home
     assert host._estimate_error(world) == 1.0
+
+
+def test_a_run_that_ends_when_every_target_is_found_stops_at_the_last_find():
+    """With several targets the paper measures the time to find them; ``ends_when = found``
+    ends the run at the last find (each find time is what it would be in a longer run), and a
+    timeout says how many were found."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from buzzpy.sim.arena import Arena
+    from buzzpy.sim.mission import MissionHost, MissionParams
+
+    def world_with_robot_at(x: float, steps: int):
+        robots = [SimpleNamespace(kind=SimpleNamespace(name="guide"), robot=SimpleNamespace(alive=True))]
+        return SimpleNamespace(steps=steps, time_s=steps / 10, robots=robots, poses=np.array([[x, 5.0, 0.0]]),
+                               sensing_m=np.full(1, 5.0), scenario=SimpleNamespace(time_limit_s=100.0, step_hz=10.0),
+                               arena=Arena(np.zeros((30, 30), dtype=bool), 1.0, targets=[(5.0, 5.0), (25.0, 5.0)]))
+
+    host = MissionHost(MissionParams(ends_when="found"))
+    assert host.check(world_with_robot_at(5.0, 10)) is None            # one of two found
+    outcome = host.check(world_with_robot_at(25.0, 20))
+    assert (outcome.status, outcome.reason) == ("success", "every target was found")
+    assert host.found_at == {0: 1.0, 1: 2.0}
+    # the default mission goes on until the workers reach the targets
+    cleaned = MissionHost()
+    cleaned.check(world_with_robot_at(5.0, 10))
+    assert cleaned.check(world_with_robot_at(25.0, 20)) is None
+    timed_out = MissionHost(MissionParams(ends_when="found"))
+    timed_out.first_detection.time_s = 1.0
+    timed_out.check(world_with_robot_at(5.0, 10))
+    outcome = timed_out.check(world_with_robot_at(5.0, 990))
+    assert (outcome.status, outcome.reason) == ("failure", "timeout: 1 of 2 targets found")
+
+
+def test_an_unknown_ends_when_is_a_scenario_error():
+    from buzzpy.sim.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError, match="ends_when 'all'"):
+        run_scenario(Scenario(script=MISSION, arena=ArenaSpec("urban", 15, seed=1), guides=2, workers=2,
+                              params={"ends_when": "all"}, time_limit_s=1))
