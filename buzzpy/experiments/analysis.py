@@ -44,14 +44,26 @@ def config(df: pd.DataFrame) -> list[str]:
 def main_setting(table: pd.DataFrame) -> pd.DataFrame:
     """The configurations at the paper's main setting (one target, 5 m worker sensing, the
     time limit most runs had): those the paper's figures are drawn from."""
-    keep = pd.Series(True, index=table.index)
+    return table[_at_main_setting(table, table["runs"])]
+
+
+def main_runs(df: pd.DataFrame) -> pd.DataFrame:
+    """The runs at the paper's main setting, as ``main_setting`` picks configurations: what
+    the statistics over runs (ANOVA, Tukey HSD, where the time goes, coverage) are about. A
+    run with several targets ends at its last find or cleanup, a doubled sensing range
+    changes the search: mixed in, they would stand for neither."""
+    return df[_at_main_setting(df, pd.Series(1, index=df.index))]
+
+
+def _at_main_setting(frame: pd.DataFrame, runs: pd.Series) -> pd.Series:
+    keep = pd.Series(True, index=frame.index)
     for column, default in VARIANTS.items():
-        if column not in table or table[column].nunique() < 2:
+        if column not in frame or frame[column].nunique() < 2:
             continue
         if default is None:
-            default = table.groupby(column)["runs"].sum().idxmax()
-        keep &= table[column] == default
-    return table[keep]
+            default = runs.groupby(frame[column]).sum().idxmax()
+        keep &= frame[column] == default
+    return keep
 
 
 def valid(df: pd.DataFrame) -> pd.DataFrame:

@@ -126,6 +126,24 @@ def plot_model(table: pd.DataFrame, path: str) -> bool:
     return True
 
 
+def plot_find_times(found: pd.DataFrame, path: str) -> bool:
+    """Fig. 6 G: the mean time to find the targets against their number, a line per guide
+    count (the paper's is about flat)."""
+    if found.empty or found["targets"].nunique() < 2:
+        return False
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for (kind, size, guides), group in found.groupby(["arena_kind", "size_m", "guides"]):
+        group = group.sort_values("targets")
+        ax.plot(group["targets"], group["mean_find_time_s"], marker="o", label=f"{guides} guides, {kind} {size:g} m")
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(sorted(found["targets"].unique()), [str(int(t)) for t in sorted(found["targets"].unique())])
+    ax.legend(fontsize=7)
+    _label(ax, "targets", "mean time to find a target (s)", "Time to find the targets against their number")
+    _save(fig, path)
+    return True
+
+
 def plot_coverage(curves: pd.DataFrame, path: str) -> bool:
     """Fig. 4 G-I: incremental coverage per time window, a line per strategy."""
     if curves.empty:
@@ -188,7 +206,9 @@ def write_report(results_path: str, out_dir: str) -> str:
                    ("strategies.png", "The strategies side by side (paper Fig. 5)", plot_strategies, main),
                    ("model_vs_empirical.png", "Model against empirical time (paper Fig. 4 A-F)", plot_model, main),
                    ("coverage.png", "Incremental coverage (paper Fig. 4 G-I)", plot_coverage,
-                    analysis.coverage_curve(df))]
+                    analysis.coverage_curve(analysis.main_runs(df))),
+                   ("find_times.png", "Time to find the targets against their number (paper Fig. 6 G)",
+                    plot_find_times, analysis.find_times(df))]
     lines += ["## Figures", ""]
     for name, caption, draw, data in figures:
         if draw(data, os.path.join(out_dir, name)):
@@ -226,6 +246,7 @@ def _optional_table(title: str, table: pd.DataFrame, note: str) -> list[str]:
 
 def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
     lines = ["## Per configuration, with the paper's values", ""]
+    main = analysis.main_runs(df)     # one target, 5 m sensing: what the statistics over runs are about
     if table.empty:
         return lines + ["No finished runs.", ""]
     shown = table[analysis.config(df) + ["runs", "success_rate", "mean_time_s", "paper_time_s", "model_time_s",
@@ -241,7 +262,7 @@ def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
               ""]
     lines += ["## What the paper claims about success", ""] + [f"- {c}" for c in paper.SUCCESS_CLAIMS] + [""]
     lines += _optional_table(
-        "Where the time goes (successful runs with guides)", analysis.time_split(df),
+        "Where the time goes (successful runs with guides)", analysis.time_split(main),
         "search_s: to the first detection; home_s: the finder locating the source, going home "
         "and waiting for the quorum; recruit_s: the bidding for the chain's slots; walk_s: the "
         "chain's walk to the target, until the required workers are in its zone.")
@@ -252,7 +273,7 @@ def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
         "averaged over the runs (the paper finds it about constant across targets and guides).")
     reasons = analysis.failure_reasons(df)
     lines += ["## Why runs failed", "", _markdown_table(reasons), ""]
-    hier = df[df["strategy"] == "hierarchical"]
+    hier = main[main["strategy"] == "hierarchical"]
     result = analysis.anova(hier) if len(hier) else None
     lines += ["## ANOVA of hierarchical normalised time (paper Table 6)", ""]
     if result is None:

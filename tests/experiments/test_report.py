@@ -142,6 +142,8 @@ def test_a_sensing_or_target_series_is_its_own_configuration_and_stays_out_of_th
     assert table.loc[(2, 5.0), "success_rate"] == 0
     main = analysis.main_setting(table.reset_index())
     assert list(main["runs"]) == [2]
+    # the statistics over runs (ANOVA, Tukey, where the time goes) take the same runs
+    assert sorted(analysis.main_runs(analysis.load(path))["run_id"]) == ["r0", "r1"]
     text = open(write_report(path, str(tmp_path / "out"))).read()
     assert "| egalitarian | urban | 30 | 0 | 16 | 1 | 10 | 3 |" in text
 
@@ -209,3 +211,21 @@ def test_with_several_targets_the_time_to_find_them_counts_the_targets_never_fou
     assert one.mean_find_time_s == pytest.approx((200 + 500) / 2)
     text = open(write_report(path, str(tmp_path / "out"))).read()
     assert "Time to find the targets" in text
+    assert "find_times.png: not drawn" not in text and "Fig. 6 G): not drawn" in text   # one target count
+
+
+def test_the_time_to_find_the_targets_is_drawn_against_their_number(tmp_path):
+    rows = [{**row(i, "hierarchical", "urban", 60, 2, 10, True, 900), "targets": n,
+             "target_found_s": {str(k): 100.0 * (k + 1) for k in range(n)}}
+            for i, n in enumerate((2, 4, 8))]
+    path = str(tmp_path / "t.parquet")
+    store = ResultStore(path, flush_every_s=0)
+    for r in rows:
+        store.add(r)
+    store.flush()
+    found = analysis.find_times(analysis.load(path))
+    assert list(found["mean_find_time_s"]) == [150.0, 250.0, 450.0]
+    out = tmp_path / "out"
+    text = open(write_report(path, str(out))).read()
+    assert "![Time to find the targets against their number (paper Fig. 6 G)](find_times.png)" in text
+    assert (out / "find_times.png").stat().st_size > 0
