@@ -24,6 +24,15 @@ def row(i, strategy, kind, size, guides, workers, success, time_s, explored=0.5)
             "wall_time_s": 1.0, "host": "x"}
 
 
+def _saved(rows: list[dict], path: str) -> str:
+    """The rows through a results file, as a sweep writes them (dict columns come back as JSON)."""
+    store = ResultStore(path, flush_every_s=0)
+    for r in rows:
+        store.add(r)
+    store.flush()
+    return path
+
+
 @pytest.fixture
 def results(tmp_path):
     rows, i = [], 0
@@ -41,11 +50,7 @@ def results(tmp_path):
     err = row(999, "hierarchical", "urban", 30, 2, 10, False, 0)
     err.update(status="error", error="KilledWorker: boom")
     rows.append(err)
-    store = ResultStore(str(tmp_path / "r.parquet"), flush_every_s=0)
-    for r in rows:
-        store.add(r)
-    store.flush()
-    return str(tmp_path / "r.parquet")
+    return _saved(rows, str(tmp_path / "r.parquet"))
 
 
 def test_summary_groups_and_leaves_errors_out(results):
@@ -108,10 +113,7 @@ def test_the_report_warns_when_the_runs_mix_code_versions(tmp_path):
         path = str(tmp_path / "mix.parquet")
         if os.path.exists(path):
             os.remove(path)
-        store = ResultStore(path, flush_every_s=0)
-        for r in rows:
-            store.add(r)
-        store.flush()
+        _saved(rows, path)
         with open(write_report(path, str(tmp_path / "out"))) as f:
             return f.read()
 
@@ -131,11 +133,7 @@ def test_a_sensing_or_target_series_is_its_own_configuration_and_stays_out_of_th
                for i in range(3)]
     two_targets = [{**row(20 + i, "egalitarian", "urban", 30, 0, 16, False, 12000), "targets": 2,
                     "worker_sensing_m": 5.0} for i in range(2)]
-    path = str(tmp_path / "v.parquet")
-    store = ResultStore(path, flush_every_s=0)
-    for r in old + doubled + two_targets:
-        store.add(r)
-    store.flush()
+    path = _saved(old + doubled + two_targets, str(tmp_path / "v.parquet"))
     table = analysis.summary(analysis.load(path)).set_index(["targets", "worker_sensing_m"])
     assert table.loc[(1, 5.0), "runs"] == 2 and table.loc[(1, 5.0), "mean_time_s"] == 1000
     assert table.loc[(1, 10.0), "runs"] == 3 and table.loc[(1, 10.0), "mean_time_s"] == 400
@@ -173,11 +171,7 @@ def test_the_time_splits_into_search_way_home_recruiting_and_the_chains_walk(tmp
             {**row(3, "hierarchical", "urban", 30, 2, 10, False, 12000), "first_in_state_s": states},
             {**row(4, "egalitarian", "urban", 30, 0, 16, True, 900), "first_in_state_s": {"search": 1.0}},
             row(5, "hierarchical", "urban", 30, 4, 10, True, 250)]      # made before runs recorded states
-    path = str(tmp_path / "split.parquet")
-    store = ResultStore(path, flush_every_s=0)
-    for r in rows:
-        store.add(r)
-    store.flush()                                  # through the file: dict columns come back as JSON
+    path = _saved(rows, str(tmp_path / "split.parquet"))
     split = analysis.time_split(analysis.load(path))
     assert len(split) == 1
     one = split.iloc[0]
@@ -198,11 +192,7 @@ def test_with_several_targets_the_time_to_find_them_counts_the_targets_never_fou
              "target_found_s": {"0": 200.0, "1": 400.0, "2": 600.0, "3": 800.0}},
             {**row(3, "hierarchical", "urban", 60, 2, 10, True, 900), "target_found_s": {"0": 50.0}},
             {**row(4, "hierarchical", "urban", 60, 2, 10, True, 950), "targets": 4}]   # before the column
-    path = str(tmp_path / "t.parquet")
-    store = ResultStore(path, flush_every_s=0)
-    for r in rows:
-        store.add(r)
-    store.flush()
+    path = _saved(rows, str(tmp_path / "t.parquet"))
     found = analysis.find_times(analysis.load(path))
     assert len(found) == 1
     one = found.iloc[0]
@@ -218,11 +208,7 @@ def test_the_time_to_find_the_targets_is_drawn_against_their_number(tmp_path):
     rows = [{**row(i, "hierarchical", "urban", 60, 2, 10, True, 900), "targets": n,
              "target_found_s": {str(k): 100.0 * (k + 1) for k in range(n)}}
             for i, n in enumerate((2, 4, 8))]
-    path = str(tmp_path / "t.parquet")
-    store = ResultStore(path, flush_every_s=0)
-    for r in rows:
-        store.add(r)
-    store.flush()
+    path = _saved(rows, str(tmp_path / "t.parquet"))
     found = analysis.find_times(analysis.load(path))
     assert list(found["mean_find_time_s"]) == [150.0, 250.0, 450.0]
     out = tmp_path / "out"
