@@ -87,9 +87,10 @@ def render_png(world, path: str, title: str = "") -> None:
             ax.scatter(world.poses[idx, 0], world.poses[idx, 1], s=26, c=[faces[i] for i in idx],
                        edgecolors=colour, linewidths=1.2, zorder=3, label=f"{kind}s ({len(idx)})")
     _label(ax, world, world.poses[:, :2])
-    ax.legend(loc="upper left", fontsize=7, framealpha=0.8)
+    # below the arena: a target may lie in any corner, and a legend inside would hide it
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=4, fontsize=7, frameon=False)
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
 
 
