@@ -457,3 +457,39 @@ def test_a_spare_guide_of_the_chain_takes_the_next_round_home():
     vm.set_global("state", "committed")
     vm.call("start_round", 1)
     assert vm.get_global("state") == "herald" and vm.get_global("mission") == "search"
+
+
+def test_a_worker_whose_seeking_stalls_explores_deaf_to_the_source_for_a_while():
+    """Run and tumble up the radiation can be trapped behind a wall (traced with a 10 m
+    sensing range: workers stood 5-10 m from the source for 1,000 s). A seeking worker that has
+    not got nearer for SEEK_STALL_STEPS explores again and ignores the source for
+    SEEK_DEAF_STEPS; one that gets nearer goes on seeking."""
+    radiation = {"detected": 1, "intensity": 0.01}
+
+    def setup(robot):
+        vm = robot.vm
+        vm.set_global("robot_type", "worker")
+        vm.set_global("strategy", "egalitarian")
+        vm.set_global("radiation", radiation)
+        vm.set_global("pose", {"position": {"x": 5.0, "y": 5.0}, "orientation": {"yaw": 0.0}})
+        for name, fn in {"hold": lambda: None, "sgba_explore": lambda: None, "seek_target": lambda: 0,
+                         "seek_neighbor": lambda rid, cm: None}.items():
+            vm.register(name, fn)
+
+    harness = graph_harness(compile_file(str(MISSION)), 1, "full", setup=setup)
+    vm = harness.robots[0].vm
+    stall, deaf = vm.get_global("SEEK_STALL_STEPS"), vm.get_global("SEEK_DEAF_STEPS")
+    harness.run(2)
+    assert vm.get_global("state") == "seek"
+    for _ in range(stall // 2):                     # getting nearer: 2.5 % more a step
+        radiation["intensity"] *= 1.025
+        vm.set_global("radiation", radiation)
+        harness.run(1)
+    assert vm.get_global("state") == "seek"
+    harness.run(stall + 2)                           # no nearer since
+    assert harness.errors == []
+    assert vm.get_global("state") == "explore"
+    harness.run(deaf - 10)
+    assert vm.get_global("state") == "explore"       # deaf to the source it still senses
+    harness.run(20)
+    assert vm.get_global("state") == "seek"
