@@ -246,9 +246,9 @@ def _optional_table(title: str, table: pd.DataFrame, note: str) -> list[str]:
 
 def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
     lines = ["## Per configuration, with the paper's values", ""]
-    main = analysis.main_runs(df)     # one target, 5 m sensing: what the statistics over runs are about
     if table.empty:
         return lines + ["No finished runs.", ""]
+    main = analysis.main_runs(df)     # one target, 5 m sensing: what the statistics over runs are about
     shown = table[analysis.config(df) + ["runs", "success_rate", "mean_time_s", "paper_time_s", "model_time_s",
                                          "explored_area", "paper_explored", "first_detection_s",
                                          "neighbour_distance_m", "robot_cost"]
