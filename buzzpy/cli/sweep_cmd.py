@@ -28,8 +28,10 @@ class StopRequest:
     for SIGTERM is to die at once, losing the rows not yet written).
 
     The handler raises ``Stopped`` wherever the main thread is, and Python drops an
-    exception raised while it runs a finaliser ("Exception ignored in ..."), so the request
-    is also remembered and raised again once the next run is saved (``check``)."""
+    exception raised while it runs a finaliser (pymunk frees its spaces in one), so the
+    request is also remembered and raised again once the next run is saved (``check``).
+    Python would print the dropped one as "Exception ignored in ... Traceback": a stop that
+    is remembered is no error to show, so that report is left out."""
 
     def __init__(self) -> None:
         self.requested = False
@@ -40,11 +42,17 @@ class StopRequest:
             self.requested = True
             raise Stopped()
 
-        previous = signal.signal(signal.SIGTERM, stop)
+        def unraisable(report) -> None:
+            if not isinstance(report.exc_value, Stopped):
+                previous_hook(report)
+
+        previous, previous_hook = signal.signal(signal.SIGTERM, stop), sys.unraisablehook
+        sys.unraisablehook = unraisable
         try:
             yield self
         finally:
             signal.signal(signal.SIGTERM, previous)
+            sys.unraisablehook = previous_hook
 
     def check(self) -> None:
         if self.requested:

@@ -101,23 +101,33 @@ def test_sigterm_stops_a_sweep_keeping_its_finished_runs(tmp_path):
     assert len(statuses) == saved and "error" not in statuses      # the run it cut short is not a broken run
 
 
-def test_a_sigterm_dropped_where_it_landed_still_stops_the_sweep_once_the_next_run_is_saved():
-    """Python drops an exception raised in a finaliser; a SIGTERM that lands in one must
-    still stop the sweep, at the next saved run, not be lost."""
+def test_a_sigterm_dropped_where_it_landed_still_stops_the_sweep_once_the_next_run_is_saved(monkeypatch):
+    """Python drops an exception raised in a finaliser (pymunk frees its spaces in one); a
+    SIGTERM that lands in one must still stop the sweep, at the next saved run, not be lost,
+    and not be printed as an error ("Exception ignored in ... Traceback": seen in a CI run)."""
+    import gc
     import os
     import signal
+    import sys
     import time
 
     from buzzpy.cli.sweep_cmd import Stopped, StopRequest
+
+    class SignalledWhileFreed:
+        def __del__(self):
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.5)                        # the handler runs here, inside the finaliser
+
+    reported = []                                  # what Python would print as "Exception ignored in"
+    monkeypatch.setattr(sys, "unraisablehook", reported.append)
     stop = StopRequest()
     stop.check()                                   # nothing asked yet
-    before = signal.getsignal(signal.SIGTERM)
+    before, hook = signal.getsignal(signal.SIGTERM), sys.unraisablehook
     with stop.handled():
-        try:
-            os.kill(os.getpid(), signal.SIGTERM)
-            time.sleep(1.0)
-        except Stopped:
-            pass                                   # as "Exception ignored in ..." would
+        SignalledWhileFreed()                      # freed at once: Python drops the Stopped
+        gc.collect()
+        assert stop.requested
         with pytest.raises(Stopped):
             stop.check()
-    assert signal.getsignal(signal.SIGTERM) is before     # the handler is put back
+    assert reported == []
+    assert signal.getsignal(signal.SIGTERM) is before and sys.unraisablehook is hook   # both put back
