@@ -44,7 +44,8 @@ class MissionParams:
 
     def __post_init__(self) -> None:
         if self.ends_when not in ENDS_WHEN:
-            raise ValueError(f"ends_when must be one of {', '.join(ENDS_WHEN)}, not {self.ends_when!r}")
+            raise ValueError(f"unknown ends_when {self.ends_when!r}: a mission run ends when every target is "
+                             f"{' or '.join(ENDS_WHEN)}")
 
 
 @dataclass

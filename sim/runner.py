@@ -179,17 +179,17 @@ def mission_host_for(scenario: Scenario, program):
         wanted = uses_mission(program)
     if not wanted:
         return None
-    from buzzpy.sim.mission import ENDS_WHEN, STRATEGIES, MissionHost, MissionParams
+    from buzzpy.sim.mission import STRATEGIES, MissionHost, MissionParams
     from buzzpy.sim.scenario import ScenarioError
     params = scenario.params
     strategy = params.get("strategy", "hierarchical")
     if strategy not in STRATEGIES:
         raise ScenarioError(f"unknown strategy {strategy!r}; the mission has {', '.join(STRATEGIES)}")
-    ends_when = params.get("ends_when", "cleaned")
-    if ends_when not in ENDS_WHEN:
-        raise ScenarioError(f"unknown ends_when {ends_when!r}: a mission run ends when every target is "
-                            f"{' or '.join(ENDS_WHEN)}")
-    return MissionHost(MissionParams(workers_needed=int(params.get("workers_needed", 10)), ends_when=ends_when))
+    try:
+        return MissionHost(MissionParams(workers_needed=int(params.get("workers_needed", 10)),
+                                         ends_when=params.get("ends_when", "cleaned")))
+    except ValueError as err:            # a setting the mission does not have: the scenario's fault
+        raise ScenarioError(str(err)) from None
 
 
 def build_world(scenario: Scenario, program, log=None) -> tuple[World, "Criteria | None"]:

@@ -250,8 +250,9 @@ def _astar(block: list, straight: array, diagonal: array, w: int, s: int, g: int
         dx, dy = abs(i % w - gx), abs(i // w - gy)
         return (dx + dy) + (SQRT2 - 2) * min(dx, dy)
 
-    straight_steps = (1, -1, w, -w)
-    diagonal_steps = ((1 + w, 1, w), (1 - w, 1, -w), (-1 + w, -1, w), (-1 - w, -1, -w))
+    moves = _moves(w)
+    straight_steps = tuple(offset for offset, _, beside in moves if beside is None)
+    diagonal_steps = tuple((offset, *beside) for offset, _, beside in moves if beside is not None)
     heap = [(h(s), 0.0, s)]
     push, pop = heapq.heappush, heapq.heappop
     while heap:

@@ -197,6 +197,7 @@ def write_report(results_path: str, out_dir: str) -> str:
              f"{int((df['status'] == 'failure').sum())} failures, {int((df['status'] == 'error').sum())} errors "
              "(crashed or over the wall-time limit; left out of every table below).", ""]
     lines += _provenance_lines(df)
+    main_rows, found = analysis.main_runs(df), analysis.find_times(df)
     figures = []
     if not table.empty:
         main = analysis.main_setting(table)
@@ -206,16 +207,16 @@ def write_report(results_path: str, out_dir: str) -> str:
                    ("strategies.png", "The strategies side by side (paper Fig. 5)", plot_strategies, main),
                    ("model_vs_empirical.png", "Model against empirical time (paper Fig. 4 A-F)", plot_model, main),
                    ("coverage.png", "Incremental coverage (paper Fig. 4 G-I)", plot_coverage,
-                    analysis.coverage_curve(analysis.main_runs(df))),
+                    analysis.coverage_curve(main_rows)),
                    ("find_times.png", "Time to find the targets against their number (paper Fig. 6 G)",
-                    plot_find_times, analysis.find_times(df))]
+                    plot_find_times, found)]
     lines += ["## Figures", ""]
     for name, caption, draw, data in figures:
         if draw(data, os.path.join(out_dir, name)):
             lines += [f"![{caption}]({name})", "", f"*{caption}.*", ""]
         else:
             lines += [f"- {caption}: not drawn, the results lack the runs it needs.", ""]
-    lines += _tables_section(df, table)
+    lines += _tables_section(df, table, main_rows, found)
     path = os.path.join(out_dir, "report.md")
     with open(path, "w") as f:
         f.write("\n".join(lines))
@@ -244,11 +245,12 @@ def _optional_table(title: str, table: pd.DataFrame, note: str) -> list[str]:
     return [f"## {title}", "", _markdown_table(table), "", note, ""]
 
 
-def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
+def _tables_section(df: pd.DataFrame, table: pd.DataFrame, main: pd.DataFrame, found: pd.DataFrame) -> list[str]:
+    """The tables; ``main`` holds the runs at the paper's main setting (one target, 5 m
+    sensing), which the statistics over runs are about, ``found`` the time to find the targets."""
     lines = ["## Per configuration, with the paper's values", ""]
     if table.empty:
         return lines + ["No finished runs.", ""]
-    main = analysis.main_runs(df)     # one target, 5 m sensing: what the statistics over runs are about
     shown = table[analysis.config(df) + ["runs", "success_rate", "mean_time_s", "paper_time_s", "model_time_s",
                                          "explored_area", "paper_explored", "first_detection_s",
                                          "neighbour_distance_m", "robot_cost"]
@@ -267,7 +269,7 @@ def _tables_section(df: pd.DataFrame, table: pd.DataFrame) -> list[str]:
         "and waiting for the quorum; recruit_s: the bidding for the chain's slots; walk_s: the "
         "chain's walk to the target, until the required workers are in its zone.")
     lines += _optional_table(
-        "Time to find the targets, with several (paper Fig. 6 G)", analysis.find_times(df),
+        "Time to find the targets, with several (paper Fig. 6 G)", found,
         "targets_found: the share of the targets some robot detected before the run ended; "
         "mean_find_time_s: each run's mean time to the first detection of each target found, "
         "averaged over the runs (the paper finds it about constant across targets and guides).")
