@@ -171,6 +171,11 @@ def run_metrics(world: World, window_s: float = 60.0) -> dict:
             "robot_cost": sum(r.kind.cost for r in world.robots)}
 
 
+# The scenario params the mission's host reads itself (``mission_host_for``), besides the
+# globals the script reads: ``buzzpy run --param`` and the sweep files may name them too.
+HOST_PARAMS = frozenset({"workers_needed", "ends_when"})
+
+
 def mission_host_for(scenario: Scenario, program):
     """The cleanup mission's host when the scenario asks for it (or the script names its natives)."""
     wanted = scenario.mission

@@ -209,12 +209,10 @@ def _strategy(args) -> str | None:
     return None
 
 
-HOST_PARAMS = {"workers_needed", "ends_when"}      # read by the mission's host (sim/runner.py), not only the script
-
-
 def check_params(args, program) -> None:
     """Every --param must be a global the script reads (or one the host reads): a misspelt
     one would be ignored without a word."""
+    from buzzpy.sim.runner import HOST_PARAMS
     strings = set(program.strings) | HOST_PARAMS
     unread = sorted(k for k in dict(parse_param(p) for p in args.param) if k not in strings)
     if unread:

@@ -148,3 +148,12 @@ def test_bad_scenario_is_a_clear_error(tmp_path):
     (tmp_path / "s.toml").write_text('script = "x.bzz"\nspeed = 3\n')
     p = buzzpy("run", "--scenario", "s.toml", cwd=tmp_path)
     assert p.returncode == 2 and "unknown scenario settings: speed" in p.stderr
+
+
+def test_a_param_nobody_reads_is_refused_and_the_hosts_own_are_not(tmp_path):
+    (tmp_path / "wander.bzz").write_text(WANDER)
+    run = ("run", "wander.bzz", "--guides", "0", "--workers", "2", "--time-limit", "1", "--size", "15", "--no-render")
+    p = buzzpy(*run, "--param", "greting=hi", cwd=tmp_path)
+    assert p.returncode == 2 and "the script never reads 'greting'" in p.stderr
+    p = buzzpy(*run, "--param", "workers_needed=2", "--param", "ends_when=found", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr

@@ -114,7 +114,7 @@ def test_every_shipped_sweep_loads_and_names_only_parameters_that_are_read(reque
     --param`` checks."""
     from pathlib import Path
 
-    from buzzpy.cli.run_cmd import HOST_PARAMS
+    from buzzpy.sim.runner import HOST_PARAMS
     from buzzpy.compiler.driver import compile_file
 
     root = Path(request.config.rootpath)
