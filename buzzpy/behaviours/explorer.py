@@ -61,6 +61,14 @@ class Params:
     backoff_steps: int = 8           # ... for this many control steps
     closed_m: float = 0.3            # stuck on a path: the spot this far ahead is closed for planning ...
     closed_s: float = 120.0          # ... for this long (a squeeze between trees the robot cannot pass)
+    # The margin shuts gaps a robot fits through: a source behind them is never found while
+    # frontiers in reach remain elsewhere (a 60 m forest has hundreds). A guide that has
+    # searched this long also weighs the frontiers reached only between the walls: an hour,
+    # twice the paper's slowest mean mission (1,606 s, 60 m forest, 2 guides), so that
+    # missions going as the paper's go are never touched by it ...
+    squeeze_after_s: float = 3600.0
+    squeeze_price_m: float = 9.0     # ... as if their way were this much longer: what a squeeze that does
+                                     # not let it through costs it (stall_s at speed_mps) before it gives up
 
 
 @dataclass
@@ -165,8 +173,10 @@ class Explorer:
         return inflate(g.occupied(), max(1, int(math.ceil(self.params.clearance_m / g.cell_m))))
 
     # ---------------------------------------------------------------- exploring
-    def choose_frontier(self, x: float, y: float, others: list[tuple[float, float]]) -> tuple[float, float] | None:
-        """The best frontier reachable with walls grown by the margin; failing that, one
+    def choose_frontier(self, x: float, y: float, others: list[tuple[float, float]],
+                        squeeze: bool = False) -> tuple[float, float] | None:
+        """The best frontier reachable with walls grown by the margin (with ``squeeze``, or one
+        reachable only between the walls, at ``squeeze_price_m`` more); failing that, one
         reachable between the walls themselves (a guide in a pocket between trees); failing
         both, the same along its own track too (a gap it came through closed on its map).
 
@@ -175,27 +185,42 @@ class Explorer:
         robot's cell, the closed squeezes and the banned goals (the other guides' goals only
         weigh the frontiers that can be reached)."""
         return self._no_frontier.search(
-            self._planning_state(x, y) + (tuple(self.banned),),
-            lambda: (self._choose_frontier_on(x, y, others, True) or self._choose_frontier_on(x, y, others, False)
+            self._planning_state(x, y) + (tuple(self.banned), squeeze),
+            lambda: (self._choose_frontier_on(x, y, others, True, squeeze=squeeze)
+                     or self._choose_frontier_on(x, y, others, False)
                      or self._choose_frontier_on(x, y, others, True, track=True)
                      or self._choose_frontier_on(x, y, others, False, track=True)))
 
+    def _frontier_field(self, x: float, y: float, grown: bool, track: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The cost field from the robot to every cell a frontier choice may reach, and the
+        cells its paths keep off (for shortcuts)."""
+        blocked = self._blocked(unknown_blocks=True, at=(x, y), grown=grown, track=track)
+        near_walls = self._near_walls()
+        field_ = cost_field(blocked, self.grid.cell(x, y),
+                            extra_cost=np.where(near_walls, self.params.clearance_cost, 0.0))
+        return field_, blocked | near_walls
+
     def _choose_frontier_on(self, x: float, y: float, others: list[tuple[float, float]],
-                            grown: bool, track: bool = False) -> tuple[float, float] | None:
+                            grown: bool, track: bool = False, squeeze: bool = False) -> tuple[float, float] | None:
         p, g = self.params, self.grid
-        start = g.cell(x, y)
         clusters = g.frontiers(self.params.min_frontier_cells)
         if not clusters:
             return None
-        blocked = self._blocked(unknown_blocks=True, at=(x, y), grown=grown, track=track)
-        near_walls = self._near_walls()
-        field_ = cost_field(blocked, start, extra_cost=np.where(near_walls, p.clearance_cost, 0.0))
-        self._last_field, self._last_blocked = field_, blocked | near_walls
+        fields = [self._frontier_field(x, y, grown, track)]
+        self._last_field, self._last_blocked = fields[0]
+        goals = _goal_cells(fields[0][0], clusters)
+        chosen_on = [0] * len(goals)         # which field reaches each cluster's goal
+        if squeeze and grown:
+            fields.append(self._frontier_field(x, y, False, track))
+            price = p.squeeze_price_m / g.cell_m
+            for k, squeezed in enumerate(_goal_cells(fields[1][0], clusters)):
+                if goals[k] is None and squeezed is not None:
+                    goals[k], chosen_on[k] = (squeezed[0], squeezed[1], squeezed[2] + price), 1
         size_max = max(len(c) for c in clusters)
         hx, hy = self.home
-        best, best_u = None, -math.inf
+        best, best_u, best_on = None, -math.inf, 0
         banned = self.banned
-        for c, goal in zip(clusters, _goal_cells(field_, clusters)):
+        for c, goal, on in zip(clusters, goals, chosen_on):
             if goal is None:
                 continue            # no cell of it, nor beside it, can be reached
             ix, iy, cost = goal
@@ -211,8 +236,9 @@ class Explorer:
             if self._same_goal((fx, fy)):
                 u += p.keep_goal_bonus
             if u > best_u:
-                best, best_u = (fx, fy), u
+                best, best_u, best_on = (fx, fy), u, on
                 self._best_cell = (ix, iy)
+        self._last_field, self._last_blocked = fields[best_on]      # the path is read off it
         return best
 
     def explore_step(self, x: float, y: float, yaw: float, t: float, near: list[float],
@@ -234,12 +260,13 @@ class Explorer:
                      or math.hypot(x - self.goal[0], y - self.goal[1]) < p.goal_tol_m)
         if need_plan:
             self.planned_at = t
-            goal = self.choose_frontier(x, y, list(others))
+            squeeze = t >= p.squeeze_after_s
+            goal = self.choose_frontier(x, y, list(others), squeeze)
             if goal is None and self.banned and self.grid.frontiers(p.min_frontier_cells):
                 # every frontier in reach was given up (a street map's guides stood still for
                 # hours): try them again, another way or from elsewhere they may be reached
                 self.banned = []
-                goal = self.choose_frontier(x, y, list(others))
+                goal = self.choose_frontier(x, y, list(others), squeeze)
             if goal is None:
                 # finished only when no frontier is left at all; unreachable ones may open up
                 self.exhausted = not self.grid.frontiers()

@@ -94,7 +94,7 @@ def test_a_stuck_guide_gives_up_a_frontier_whose_best_cell_keeps_changing():
     ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
     ex.grid.logodds[:, :] = -5
     cells = iter([(1.5, 1.2), (1.5, 1.0)] * 100)
-    ex.choose_frontier = lambda x, y, others: next(cells)
+    ex.choose_frontier = lambda x, y, others, squeeze=False: next(cells)
     ex._path_from_field = lambda goal: [goal]
     t = 0.0
     while t < ex.params.stall_s + 2 * ex.params.replan_s and not ex.banned:
@@ -122,3 +122,32 @@ def test_a_guide_that_gave_up_every_frontier_in_reach_tries_them_again():
     assert ex.choose_frontier(1.0, 1.0, []) is None
     ex.explore_step(1.0, 1.0, 0.0, 0.0, CLEAR)
     assert ex.goal is not None and ex.banned == [] and not ex.exhausted
+
+
+def _explorer_beside_a_tree_line() -> Explorer:
+    """A 12 m map, known free west of a line of one-cell trees at x = 5 m whose gaps are one
+    cell wide (shut once walls are grown); unknown east of x = 6 m, a big frontier behind the
+    trees; and a small unknown patch in the north-west corner, in reach with the margin."""
+    ex = Explorer(12.0, home=(1.0, 1.0), preferred_rad=0.0)
+    g = ex.grid
+    g.logodds[:, :] = -5
+    line = int(5.0 / g.cell_m)
+    g.logodds[::2, line] = 50
+    g.logodds[:, int(6.0 / g.cell_m):] = 0
+    g.logodds[int(11.4 / g.cell_m):, :int(1.0 / g.cell_m)] = 0
+    return ex
+
+
+def test_a_guide_searching_long_weighs_frontiers_behind_gaps_its_margin_shuts():
+    """A 60 m forest's source lay behind gaps narrower than the guides' margin: with frontiers
+    in reach elsewhere, two guides mapped 84 % of the forest in 3.33 h and never came near it."""
+    ex = _explorer_beside_a_tree_line()
+    assert ex.choose_frontier(4.0, 1.0, [])[0] < 1.0                    # the far corner, in reach
+    ex = _explorer_beside_a_tree_line()
+    assert ex.choose_frontier(4.0, 1.0, [], squeeze=True)[0] > 5.0      # behind the trees
+    ex = _explorer_beside_a_tree_line()
+    ex.explore_step(4.0, 1.0, 0.0, ex.params.squeeze_after_s - 1.0, CLEAR)
+    assert ex.goal[0] < 1.0
+    ex = _explorer_beside_a_tree_line()
+    ex.explore_step(4.0, 1.0, 0.0, ex.params.squeeze_after_s, CLEAR)
+    assert ex.goal[0] > 5.0 and ex.path and any(px > 5.0 for px, _ in ex.path)   # a way through a gap
