@@ -61,13 +61,15 @@ class Params:
     backoff_steps: int = 8           # ... for this many control steps
     closed_m: float = 0.3            # stuck on a path: the spot this far ahead is closed for planning ...
     closed_s: float = 120.0          # ... for this long (a squeeze between trees the robot cannot pass)
-    # The margin shuts gaps a robot fits through: a source behind them is never found while
-    # frontiers in reach remain elsewhere (a 60 m forest has hundreds). A guide that has
-    # searched this long also weighs the frontiers reached only between the walls: an hour,
-    # twice the paper's slowest mean mission (1,606 s, 60 m forest, 2 guides), so that
-    # missions going as the paper's go are never touched by it ...
-    squeeze_after_s: float = 3600.0
-    squeeze_price_m: float = 9.0     # ... as if their way were this much longer: what a squeeze that does
+    # A long search: an hour, twice the paper's slowest mean mission (1,606 s, 60 m forest,
+    # 2 guides), so that missions going as the paper's go are never touched by what follows.
+    # A guide that has searched this long (1) also weighs the frontiers reached only between
+    # the walls: the margin shuts gaps a robot fits through, and a source behind them is never
+    # found while frontiers in reach remain elsewhere (a 60 m forest has hundreds); (2) gives up
+    # a frontier it reached and still cannot see into (the inside of a building, through a
+    # break in its outline): a street map's guide went to and fro between two such for hours.
+    long_search_s: float = 3600.0
+    squeeze_price_m: float = 9.0     # (1) as if their way were this much longer: what a squeeze that does
                                      # not let it through costs it (stall_s at speed_mps) before it gives up
 
 
@@ -256,17 +258,19 @@ class Explorer:
                 self.banned.append(self.goal)      # we are not getting there: try elsewhere
                 self._close_ahead(x, y, yaw, t)
                 self.goal, self.path = None, []
-        need_plan = (not self.path or self.goal is None or t - self.planned_at > p.replan_s
-                     or math.hypot(x - self.goal[0], y - self.goal[1]) < p.goal_tol_m)
+        reached = self.goal is not None and math.hypot(x - self.goal[0], y - self.goal[1]) < p.goal_tol_m
+        need_plan = not self.path or self.goal is None or t - self.planned_at > p.replan_s or reached
         if need_plan:
             self.planned_at = t
-            squeeze = t >= p.squeeze_after_s
-            goal = self.choose_frontier(x, y, list(others), squeeze)
+            long_search = t >= p.long_search_s
+            if reached and long_search and self._frontier_near(self.goal):
+                self.banned.append(self.goal)      # standing at it did not show what lies beyond
+            goal = self.choose_frontier(x, y, list(others), long_search)
             if goal is None and self.banned and self.grid.frontiers(p.min_frontier_cells):
                 # every frontier in reach was given up (a street map's guides stood still for
                 # hours): try them again, another way or from elsewhere they may be reached
                 self.banned = []
-                goal = self.choose_frontier(x, y, list(others), squeeze)
+                goal = self.choose_frontier(x, y, list(others), long_search)
             if goal is None:
                 # finished only when no frontier is left at all; unreachable ones may open up
                 self.exhausted = not self.grid.frontiers()
@@ -282,6 +286,15 @@ class Explorer:
                 self.goal = None
                 return 0.0, p.turn_radps / 2
         return self._follow(x, y, yaw, near, p.speed_mps)
+
+    def _frontier_near(self, point: tuple[float, float]) -> bool:
+        """Whether a frontier cell lies within ``same_goal_m`` of ``point``."""
+        g, r = self.grid, self.params.same_goal_m
+        clusters = g.frontiers(self.params.min_frontier_cells)
+        if not clusters:
+            return False
+        centres = (np.concatenate(clusters) + 0.5) * g.cell_m
+        return bool((((centres[:, 0] - point[0]) ** 2 + (centres[:, 1] - point[1]) ** 2) < r * r).any())
 
     def _same_goal(self, goal: tuple[float, float]) -> bool:
         return self.goal is not None and math.hypot(goal[0] - self.goal[0], goal[1] - self.goal[1]) < self.params.same_goal_m

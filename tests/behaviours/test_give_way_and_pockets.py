@@ -146,8 +146,31 @@ def test_a_guide_searching_long_weighs_frontiers_behind_gaps_its_margin_shuts():
     ex = _explorer_beside_a_tree_line()
     assert ex.choose_frontier(4.0, 1.0, [], squeeze=True)[0] > 5.0      # behind the trees
     ex = _explorer_beside_a_tree_line()
-    ex.explore_step(4.0, 1.0, 0.0, ex.params.squeeze_after_s - 1.0, CLEAR)
+    ex.explore_step(4.0, 1.0, 0.0, ex.params.long_search_s - 1.0, CLEAR)
     assert ex.goal[0] < 1.0
     ex = _explorer_beside_a_tree_line()
-    ex.explore_step(4.0, 1.0, 0.0, ex.params.squeeze_after_s, CLEAR)
+    ex.explore_step(4.0, 1.0, 0.0, ex.params.long_search_s, CLEAR)
     assert ex.goal[0] > 5.0 and ex.path and any(px > 5.0 for px, _ in ex.path)   # a way through a gap
+
+
+def _explorer_at_a_frontier_it_cannot_see_into(t: float) -> Explorer:
+    """A guide standing at the frontier it went to, its goal, which its scans did not clear
+    (the inside of a building seen through a break in its outline), at time ``t``; another
+    frontier, smaller, lies in the south-east corner."""
+    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
+    g = ex.grid
+    g.logodds[:, :] = -5
+    g.logodds[int(4.0 / g.cell_m):int(5.0 / g.cell_m), int(1.5 / g.cell_m):int(3.5 / g.cell_m)] = 0
+    g.logodds[:int(0.6 / g.cell_m), int(5.4 / g.cell_m):] = 0
+    goal = ex.choose_frontier(1.0, 1.0, [])
+    ex.goal, ex.path, ex.planned_at = goal, [goal], t
+    ex.explore_step(goal[0], goal[1], 0.0, t, CLEAR)
+    return ex
+
+
+def test_a_guide_searching_long_gives_up_a_frontier_it_reached_and_cannot_see_into():
+    """A street map's guide went to and fro for hours between two frontiers into buildings."""
+    before = _explorer_at_a_frontier_it_cannot_see_into(Explorer(6.0, (1.0, 1.0), 0.0).params.long_search_s - 1.0)
+    assert before.banned == []
+    reached = _explorer_at_a_frontier_it_cannot_see_into(before.params.long_search_s)
+    assert len(reached.banned) == 1 and reached.goal[0] > 5.0 and reached.goal[1] < 1.0     # the other one
