@@ -7,7 +7,9 @@ Frontier utility for guide i with preferred direction theta_i:
 where g_j are the other guides' goals. Paths are planned on the known-free map with
 obstacles inflated by the robot's radius plus a margin (unknown cells cost extra when
 going somewhere, and are not entered when exploring), and followed by pure pursuit with
-the paper's obstacle potential.
+the paper's obstacle potential. A guide that has searched for ``Params.long_search_s``
+also weighs frontiers reached only between the walls, and gives up frontiers it reached
+without seeing beyond them.
 """
 from __future__ import annotations
 
