@@ -211,7 +211,6 @@ class Explorer:
         if not clusters:
             return None
         fields = [self._frontier_field(x, y, grown, track)]
-        self._last_field, self._last_blocked = fields[0]
         goals = _goal_cells(fields[0][0], clusters)
         chosen_on = [0] * len(goals)         # which field reaches each cluster's goal
         if squeeze and grown:
