@@ -213,7 +213,7 @@ class Explorer:
         fields = [self._frontier_field(x, y, grown, track)]
         goals = _goal_cells(fields[0][0], clusters)
         chosen_on = [0] * len(goals)         # which field reaches each cluster's goal
-        if squeeze and grown:
+        if squeeze and grown and None in goals:    # a second field only for clusters the margin shuts off
             fields.append(self._frontier_field(x, y, False, track))
             price = p.squeeze_price_m / g.cell_m
             for k, squeezed in enumerate(_goal_cells(fields[1][0], clusters)):

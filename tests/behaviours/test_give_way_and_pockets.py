@@ -6,12 +6,19 @@ import math
 
 import numpy as np
 
-from buzzpy.behaviours.explorer import Explorer
+from buzzpy.behaviours.explorer import Explorer, Params
 from buzzpy.behaviours.give_way import GiveWayParams, give_way
 from buzzpy.sim.arena import Arena
 from buzzpy.sim.world import start_positions
 
 CLEAR = [9.0] * 8
+
+
+def _known_free(size_m: float) -> Explorer:
+    """A guide at home (1, 1) whose map of a square arena of ``size_m`` is all known free."""
+    ex = Explorer(size_m, home=(1.0, 1.0), preferred_rad=0.0)
+    ex.grid.logodds[:, :] = -5
+    return ex
 
 
 def test_nobody_close_means_standing_still():
@@ -43,9 +50,8 @@ def test_an_obstacle_in_the_way_stops_the_motion_but_not_the_turn():
 def _pocket_explorer() -> Explorer:
     """A 6 m map, all known free, with a ring of single-cell 'trees' round (3, 3) whose
     gaps are one cell wide: closed once walls are grown, open between the walls."""
-    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
+    ex = _known_free(6.0)
     g = ex.grid
-    g.logodds[:, :] = -5
     c = int(3.0 / g.cell_m)
     for k in range(-4, 5, 2):
         for (x, y) in ((c + k, c - 4), (c + k, c + 4), (c - 4, c + k), (c + 4, c + k)):
@@ -61,8 +67,7 @@ def test_a_guide_in_a_pocket_between_trees_plans_between_the_walls_themselves():
 
 
 def test_a_squeeze_the_guide_is_stuck_at_is_closed_for_a_while():
-    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
-    ex.grid.logodds[:, :] = -5
+    ex = _known_free(6.0)
     ex.path = [(3.0, 1.0)]
     ex._close_ahead(1.0, 1.0, 0.0, t=10.0)
     cx, cy, until = ex.closed[0]
@@ -76,8 +81,7 @@ def test_a_squeeze_the_guide_is_stuck_at_is_closed_for_a_while():
 def test_a_squeeze_closed_while_exploring_opens_again_in_time():
     """It may be the only way out of the pocket the guide squeezed into: a guide that kept
     it closed turned on the spot for the rest of a 60 m mission."""
-    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
-    ex.grid.logodds[:, :] = -5
+    ex = _known_free(6.0)
     ex.grid.logodds[:, int(5.0 / ex.grid.cell_m):] = 0      # unknown beyond x = 5 m: frontiers
     ex._close_ahead(1.0, 1.0, 0.0, t=10.0)
     until = ex.closed[0][2]
@@ -91,8 +95,7 @@ def test_a_stuck_guide_gives_up_a_frontier_whose_best_cell_keeps_changing():
     """Cells of one frontier take turns as its best cell while the guide is stuck before
     it; each turn used to restart the stall timer, and a forest guide stood 1,700 s before
     a frontier half a metre away."""
-    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
-    ex.grid.logodds[:, :] = -5
+    ex = _known_free(6.0)
     cells = iter([(1.5, 1.2), (1.5, 1.0)] * 100)
     ex.choose_frontier = lambda x, y, others, squeeze=False: next(cells)
     ex._path_from_field = lambda goal: [goal]
@@ -114,8 +117,7 @@ def test_robots_start_in_plain_view_of_home_before_spots_behind_a_wall():
 def test_a_guide_that_gave_up_every_frontier_in_reach_tries_them_again():
     """A street map's two guides had banned the last frontiers they could reach and stood
     turning on the spot for three hours, the target unfound."""
-    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
-    ex.grid.logodds[:, :] = -5
+    ex = _known_free(6.0)
     ex.grid.logodds[:, int(5.0 / ex.grid.cell_m):] = 0      # unknown beyond x = 5 m: one frontier
     frontier = ex.choose_frontier(1.0, 1.0, [])
     ex.banned.append(frontier)                               # given up once
@@ -128,9 +130,8 @@ def _explorer_beside_a_tree_line() -> Explorer:
     """A 12 m map, known free west of a line of one-cell trees at x = 5 m whose gaps are one
     cell wide (shut once walls are grown); unknown east of x = 6 m, a big frontier behind the
     trees; and a small unknown patch in the north-west corner, in reach with the margin."""
-    ex = Explorer(12.0, home=(1.0, 1.0), preferred_rad=0.0)
+    ex = _known_free(12.0)
     g = ex.grid
-    g.logodds[:, :] = -5
     line = int(5.0 / g.cell_m)
     g.logodds[::2, line] = 50
     g.logodds[:, int(6.0 / g.cell_m):] = 0
@@ -157,9 +158,8 @@ def _explorer_at_a_frontier_it_cannot_see_into(t: float) -> Explorer:
     """A guide standing at the frontier it went to, its goal, which its scans did not clear
     (the inside of a building seen through a break in its outline), at time ``t``; another
     frontier, smaller, lies in the south-east corner."""
-    ex = Explorer(6.0, home=(1.0, 1.0), preferred_rad=0.0)
+    ex = _known_free(6.0)
     g = ex.grid
-    g.logodds[:, :] = -5
     g.logodds[int(4.0 / g.cell_m):int(5.0 / g.cell_m), int(1.5 / g.cell_m):int(3.5 / g.cell_m)] = 0
     g.logodds[:int(0.6 / g.cell_m), int(5.4 / g.cell_m):] = 0
     goal = ex.choose_frontier(1.0, 1.0, [])
@@ -170,7 +170,7 @@ def _explorer_at_a_frontier_it_cannot_see_into(t: float) -> Explorer:
 
 def test_a_guide_searching_long_gives_up_a_frontier_it_reached_and_cannot_see_into():
     """A street map's guide went to and fro for hours between two frontiers into buildings."""
-    before = _explorer_at_a_frontier_it_cannot_see_into(Explorer(6.0, (1.0, 1.0), 0.0).params.long_search_s - 1.0)
+    before = _explorer_at_a_frontier_it_cannot_see_into(Params().long_search_s - 1.0)
     assert before.banned == []
     reached = _explorer_at_a_frontier_it_cannot_see_into(before.params.long_search_s)
     assert len(reached.banned) == 1 and reached.goal[0] > 5.0 and reached.goal[1] < 1.0     # the other one
