@@ -212,6 +212,15 @@ class MissionAgent:
 
     # ------------------------------------------------------------ natives of every robot
     def _hold(self, vm, args):
+        """Stay put (giving way); ``hold(rid)`` also keeps neighbour ``rid``'s trail, as
+        ``follow`` does: a chain member waiting for the robot behind it sees its parent go on
+        round a corner, and chased the crumb beyond the corner across a maze wall once it
+        moved on (60 m maze, seed 5: the chain broke there and never reached the source)."""
+        if len(args) > 1 and args[1] is not None:
+            rid = expect_int(args[1])
+            seen = self._neighbour(vm, rid)
+            if seen is not None:
+                self.trail.observe(rid, *seen)
         self._make_way(vm)
         return None
 

@@ -194,3 +194,27 @@ def test_a_chain_closed_up_behind_its_arrived_leader_does_not_push_itself_along(
 
     assert wait_behind_parent(25.0) == (0.0, 0.0)     # closed up: stays put
     assert wait_behind_parent(70.0) != (0.0, 0.0)     # at the chain's spacing: edges away
+
+
+def test_a_member_waiting_for_the_robot_behind_it_keeps_its_parents_trail():
+    """A 60 m maze (seed 5): a worker waiting for the robot behind it saw its parent go on
+    round a wall's end; moving on, it chased the crumb beyond the corner, straight across the
+    wall, and the chain broke there. ``hold(rid)`` records the way the parent goes."""
+    from buzzpy.behaviours.agent import MissionAgent, MissionConfig
+    from buzzpy.stdlib import neighborslib
+    from buzzpy.vm.api import VM
+    from tests.unit.test_host_contract import worker_devices
+
+    agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), worker_devices())
+    vm = VM()
+    neighborslib.install(vm)
+    way = [(1.0 + 0.2 * k, 0.0) for k in range(8)] + [(2.4, 0.2 * k) for k in range(1, 8)]   # east, then north
+    for px, py in way:                         # the parent goes on while this robot holds at (0, 0)
+        neighborslib.set_neighbors(vm, {7: (100.0 * math.hypot(px, py), math.atan2(py, px), 0.0)})
+        agent._hold(vm, [None, 7])
+    crumbs = list(agent.trail.crumbs)
+    assert math.dist(crumbs[-1], way[-1]) < 0.01                 # where the parent is now ...
+    assert any(math.dist(c, (2.4, 0.0)) < 0.01 for c in crumbs)  # ... and the corner it turned
+    other = MissionAgent(MissionConfig(role="worker", rid=4, n_guides=1, n_workers=4), worker_devices())
+    other._hold(vm, [None])
+    assert not other.trail.crumbs                                # a plain hold() keeps no trail
