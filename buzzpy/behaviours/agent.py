@@ -215,7 +215,7 @@ class MissionAgent:
         """Stay put (giving way); ``hold(rid)`` also keeps neighbour ``rid``'s trail, as
         ``follow`` does: a chain member waiting for the robot behind it sees its parent go on
         round a corner, and chased the crumb beyond the corner across a maze wall once it
-        moved on (60 m maze, seed 5: the chain broke there and never reached the source)."""
+        moved on (60 m maze, seed 5: the chain broke there, 2 of 10 workers reached the source)."""
         if len(args) > 1 and args[1] is not None:
             rid = expect_int(args[1])
             seen = self._neighbour(vm, rid)
