@@ -15,6 +15,11 @@ MISSION = Path(__file__).resolve().parents[2] / "scripts" / "mission.bzz"
 N_WORKERS = 10
 
 
+def _hold(rid=None):
+    """``hold()`` and ``hold(rid)`` stand in: staying put is all the protocol needs of them."""
+    return None
+
+
 class Stand_ins:
     def __init__(self):
         self.go_to_calls = 0
@@ -28,7 +33,7 @@ class Stand_ins:
         vm.set_global("radiation", {"detected": 1 if guide else 0, "intensity": 0.9})
         vm.set_global("pose", {"position": {"x": 1.0, "y": 2.0}, "orientation": {"yaw": 0.0}})
         natives = {
-            "hold": lambda rid=None: None,
+            "hold": _hold,
             "explore": lambda: 1,
             "seek_target": lambda: 1,
             "target_estimate": lambda: {"x": 20.0, "y": 20.0},
@@ -133,7 +138,7 @@ def test_egalitarian_workers_reaching_the_zone_behind_a_neighbour_go_on_to_the_s
             seek_calls.append(robot.rid)
             return 1 if len([r for r in seek_calls if r == robot.rid]) > 5 else 0
 
-        for name, fn in {"hold": lambda rid=None: None, "seek_target": seek_target,
+        for name, fn in {"hold": _hold, "seek_target": seek_target,
                          "sgba_explore": lambda: "forward", "seek_neighbor": lambda rid, stop: 150.0}.items():
             vm.register(name, fn)
 
@@ -398,7 +403,7 @@ def _guide_vm(estimate):
         vm.set_global("n_targets", 4)
         vm.set_global("radiation", {"detected": 0, "intensity": 0.0})
         vm.set_global("pose", {"position": {"x": 30.0, "y": 30.0}, "orientation": {"yaw": 0.0}})
-        for name, fn in {"hold": lambda rid=None: None, "explore": lambda: 1, "seek_target": lambda: 0,
+        for name, fn in {"hold": _hold, "explore": lambda: 1, "seek_target": lambda: 0,
                          "target_estimate": lambda: estimate, "go_home": lambda: 0,
                          "approach_home": lambda: None, "forget_target": lambda: None,
                          "go_to": lambda x, y, speed=None: 0}.items():
@@ -472,7 +477,7 @@ def test_a_worker_whose_seeking_stalls_explores_deaf_to_the_source_for_a_while()
         vm.set_global("strategy", "egalitarian")
         vm.set_global("radiation", radiation)
         vm.set_global("pose", {"position": {"x": 5.0, "y": 5.0}, "orientation": {"yaw": 0.0}})
-        for name, fn in {"hold": lambda rid=None: None, "sgba_explore": lambda: None, "seek_target": lambda: 0,
+        for name, fn in {"hold": _hold, "sgba_explore": lambda: None, "seek_target": lambda: 0,
                          "seek_neighbor": lambda rid, cm: None}.items():
             vm.register(name, fn)
 
