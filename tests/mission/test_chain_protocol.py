@@ -291,6 +291,26 @@ def test_the_part_of_a_chain_left_out_of_hearing_turns_round_behind_its_guide():
     assert all(g[w]["reversed_at"] < 0 for w in ahead)
 
 
+def test_a_member_whose_parent_turned_round_without_it_turns_round_too():
+    """In a maze, the part of a chain behind a break turned round while one worker was out of
+    hearing of the relay: its parent now followed it, it still followed its parent, and the
+    two (and the robots behind) stood still for the rest of the mission. A member that hears
+    its parent call it parent turns round too, and its part follows the guide at the end."""
+    harness, g = moving_chain_of_two_guides(lambda robot, down: {})
+    workers = [w for w in g if w >= 2]
+    by_slot = {g[w]["slot"]: w for w in workers}
+    turned, missed = by_slot[4], by_slot[5]
+    vm = harness.robots[turned].vm
+    vm.set_global("parent", missed)                         # turned round, the relay over
+    vm.set_global("grand", -1)
+    vm.set_global("reversed_at", g[turned]["t"] - g[turned]["REVERSE_STEPS"] - 1)
+    harness.run(int(g[2]["REVERSE_STEPS"]) + 50)
+    assert harness.errors == []
+    assert g[missed]["reversed_at"] >= 0
+    assert g[missed]["parent"] == by_slot[6]
+    assert g[by_slot[N_WORKERS]]["parent"] == 1 and g[1]["state"] == "lead"
+
+
 def test_a_guide_stranded_in_a_turned_chain_leads_on_to_the_target_itself():
     """In a maze, the parent of a guide in a chain that had turned round went on out of
     hearing; the guide, and the guide and workers behind it, waited at the end of its trail
