@@ -32,12 +32,12 @@ from buzzpy.vm.values import Table
 
 WORKER_DEVICES = ("proximity", "ultrasound", "radiation", "beacon", "compass", "odometry")
 # A script that names any of these is a mission script: its hosts give it an agent.
-DETOUR_AFTER_ROUNDS = 4   # a follower that backed off this often without reaching a crumb ...
-DETOUR_GAIN_M = 0.3       # ... goes round the obstacle until this much nearer the crumb it chased
-DETOUR_MAX_S = 60.0       # ... or for this long at most,
+DETOUR_AFTER_ROUNDS = 4   # a follower that backed off this often without passing a crumb ...
+DETOUR_S = 5.0            # ... goes round the obstacle for this long (seek_neighbor too),
 ROBOT_IN_THE_WAY_M = 0.4  # unless a robot this near (centre to centre) is what holds it up,
-DETOUR_PARENT_M = 1.5     # or its parent is this near (a chain closing up, not one left behind)
-DETOUR_S = 5.0            # seek_neighbor goes round for this long after 2 s without getting nearer
+DETOUR_PARENT_M = 1.5     # or its parent is this near (a chain closing up, not one left behind);
+DETOUR_GAIN_M = 0.3       # out of the parent's hearing, until this much nearer the crumb it chased
+DETOUR_MAX_S = 60.0       # or for this long at most (then the other way round, next time)
 
 MISSION_NATIVES = ("sgba_explore", "sgba_home", "explore", "go_home", "seek_target", "seek_neighbor", "follow", "retrace",
                    "target_estimate")
@@ -105,7 +105,8 @@ class MissionAgent:
         self.trail = TrailFollower()          # following a parent along its way (chains)
         self.approach: list | None = None      # [best distance, when, bug mode until]
         self.detour_until = -math.inf           # following: going round what stands between it and the trail ...
-        self.detour_from = math.inf             # ... which began this far from the crumb it chased
+        self.detour_from = math.inf             # ... which began this far from the crumb it chased,
+        self.detour_patient = False             # ... out of the parent's hearing (until nearer it)
         self.forgotten = False                 # between rounds: the last source's readings are ignored
         self.best_reading: tuple[float, float, float] | None = None   # (intensity, x, y)
         self.ranges_to_source: list[tuple[float, float, float]] = []  # (x, y, distance)
@@ -280,38 +281,47 @@ class MissionAgent:
 
     def _along_trail(self, vm, distance: float, azimuth: float, stop: float, speed: float | None) -> tuple[float, float]:
         """The trail's command toward a parent heard ``distance`` m away, or a detour."""
-        return self._round_or_along(vm, distance, lambda: self.trail.step(distance, self._ranges(), stop, azimuth, speed))
+        return self._round_or_along(vm, distance, False,
+                                    lambda: self.trail.step(distance, self._ranges(), stop, azimuth, speed))
 
-    def _round_or_along(self, vm, parent_m: float, trail_command) -> tuple[float, float]:
-        """``trail_command()``; but when backing off has not got the robot to the crumb it
+    def _round_or_along(self, vm, parent_m: float, lost: bool, trail_command) -> tuple[float, float]:
+        """``trail_command()``; but when backing off has not got the robot past the crumb it
         chases ``DETOUR_AFTER_ROUNDS`` times (about 16 s pinned), go round what is in the way,
-        bug-style toward that crumb, until ``DETOUR_GAIN_M`` nearer it (or ``DETOUR_MAX_S``).
-        Parents are heard through walls, so a chain's first crumbs may lie beyond a building:
-        on the street map Boston_0 with 10 guides, the first worker of the chain drove into
-        the building between it and its leader and pressed there, and the chain never left.
-        A detour of a fixed 5 s did not get round a maze wall: a worker in the corner of a
-        wall 4 m long, its crumb 0.6 m beyond, went along the wall for 5 s and drove back
-        into the corner, for the rest of the mission (60 m maze, seed 1: three workers).
-        Only a follower falling behind goes round, and only a wall: held up by another robot,
-        or near its parent (a chain closing up at the target), it waits. (Going round after
-        2 s without getting nearer, or also near the parent, made the acceptance sweep's
-        chains 3 to 5 % slower: stalls behind robots are common and pass by themselves; after
-        two backings-off, mazes were 6 % slower, their followers pinned at wall ends only
-        briefly.)"""
+        bug-style toward that crumb, for ``DETOUR_S``. Parents are heard through walls, so
+        a chain's first crumbs may lie beyond a building: on the street map Boston_0 with
+        10 guides, the first worker of the chain drove into the building between it and
+        its leader and pressed there, and the chain never left. Only a follower falling
+        behind goes round, and only a wall: held up by another robot, or near its parent
+        (a chain closing up at the target), it waits. (Going round after 2 s without
+        getting nearer, or also near the parent, made the acceptance sweep's chains 3 to
+        5 % slower: stalls behind robots are common and pass by themselves; after two
+        backings-off, mazes were 6 % slower, their followers pinned at wall ends only
+        briefly.)
+
+        A follower ``lost`` (out of its parent's hearing, retracing the trail) goes round
+        until ``DETOUR_GAIN_M`` nearer the crumb, ``DETOUR_MAX_S`` at most, then the other
+        way round the next time: on a 60 m maze (seed 1) three workers on the far side of a
+        thin wall 4 m long from their guide pressed into its corner for the rest of the
+        mission, their trail 0.6 m beyond it. (Detours of up to 60 s also while the parent
+        is heard took a 30 m maze chain's worker 8 m astray, the chain behind it with it.)"""
         trail, now = self.trail, self.devices.clock.now()
         detouring = now < self.detour_until
         # where the crumb lies before the trail's step; only looked up when it can matter (a
         # step adds at most one backing-off)
         crumb = trail.chased() if detouring or trail.stuck_rounds >= DETOUR_AFTER_ROUNDS - 1 else None
-        if detouring and crumb is not None and crumb[0] > self.detour_from - DETOUR_GAIN_M:
-            return self._steer_round(crumb[1])
+        if detouring and crumb is not None:
+            if not (self.detour_patient and crumb[0] < self.detour_from - DETOUR_GAIN_M):
+                return self._steer_round(crumb[1])
         if self.detour_until > -math.inf:
-            self.detour_until, self.detour_from = -math.inf, math.inf
+            if self.detour_patient and now >= self.detour_until:
+                self.follower.reverse_next = True       # no nearer that way: the other, next time
+            self.detour_until, self.detour_from, self.detour_patient = -math.inf, math.inf, False
             trail.restart_progress()
         command = trail_command()
         if (trail.stuck_rounds >= DETOUR_AFTER_ROUNDS and crumb is not None and parent_m > DETOUR_PARENT_M
                 and not self._robot_toward(vm, crumb[1])):
-            self.detour_until, self.detour_from = now + DETOUR_MAX_S, crumb[0]
+            self.detour_until = now + (DETOUR_MAX_S if lost else DETOUR_S)
+            self.detour_from, self.detour_patient = crumb[0], lost
             self.follower.state = FORWARD
         return command
 
@@ -336,7 +346,7 @@ class MissionAgent:
             return None
         speed = _optional_speed(args, 1)
         # the parent is out of hearing, so not near: a trail through a wall is gone round
-        self._drive(*self._round_or_along(vm, math.inf, lambda: self.trail.retrace(self._ranges(), speed)[0]))
+        self._drive(*self._round_or_along(vm, math.inf, True, lambda: self.trail.retrace(self._ranges(), speed)[0]))
         return f32(left * 100.0)
 
     # ------------------------------------------------------------ workers

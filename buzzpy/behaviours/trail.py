@@ -61,7 +61,7 @@ class TrailFollower:
     _since: int = 0                # steps since it last got nearer
     _backoff: int = 0              # steps left reversing
     _turn: float = 0.8             # the backing turn; alternates, so two stuck robots part
-    stuck_rounds: int = 0          # backings-off since the robot last reached a crumb
+    stuck_rounds: int = 0          # backings-off since the robot last passed a crumb
 
     def observe(self, parent: int, distance_m: float, bearing: float) -> None:
         """Where the parent is now (range and bearing): a crumb if it has moved on."""
@@ -84,17 +84,12 @@ class TrailFollower:
         if self._in_clear_view(distance_m, bearing, r):
             while len(self.crumbs) > 1:          # nothing in between: the trail can be skipped
                 self.crumbs.popleft()
-        # passed crumbs, and crumbs the robot is nearer to a later one than to them, are done;
-        # only a crumb reached is progress: pinned beside a cluster of crumbs beyond a wall
-        # (a parent that waited there), a robot jiggling on the spot skips one now and then
+        # passed crumbs, and crumbs the robot is nearer to a later one than to them, are done
         while len(self.crumbs) > 1:
             d0 = math.dist((o.x, o.y), self.crumbs[0])
-            reached = d0 < p.reached_m
-            if reached or math.dist((o.x, o.y), self.crumbs[1]) < d0 - 0.05:
+            if d0 < p.reached_m or math.dist((o.x, o.y), self.crumbs[1]) < d0 - 0.05:
                 self.crumbs.popleft()
-                self._best, self._since = math.inf, 0
-                if reached:
-                    self.stuck_rounds = 0
+                self._best, self._since, self.stuck_rounds = math.inf, 0, 0
             else:
                 break
         cx, cy = self.crumbs[-1] if len(self.crumbs) == 1 else self.crumbs[0]

@@ -72,23 +72,6 @@ def test_a_pinned_follower_backs_off_and_tries_again():
     assert any(v < 0 for v, _ in commands)
 
 
-def test_a_follower_pinned_beside_crumbs_it_skips_still_counts_its_backings_off():
-    """A parent that waited beyond a wall leaves a cluster of crumbs there; the follower
-    pinned on this side, jiggling, is now and then nearer the next crumb than the one it
-    chases and skips it. That is not progress: it must still come to go round the wall."""
-    f = TrailFollower()
-    f.observe(7, math.hypot(0.6, 0.2), math.atan2(0.2, 0.6))   # a first crumb, at (0.6, 0.2)
-    side = 1.0
-    for step in range(600):
-        if step % 40 == 0:                                 # it jiggles; the parent's place jitters
-            side = -side
-            f.odometry.y = 0.1 * side
-            f.crumbs.append((0.6, 0.2 * side))
-        f.step(2.0, OPEN, 0.7)
-    assert len(f.crumbs) <= 2                              # it skipped them, one after another ...
-    assert f.stuck_rounds >= 4                             # ... and was pinned all along
-
-
 def test_a_follower_given_a_top_speed_keeps_to_it():
     follower = TrailFollower()
     follower.observe(7, 3.0, 0.0)
@@ -115,10 +98,13 @@ def test_out_of_its_parents_hearing_a_follower_retraces_the_trail_to_its_end():
     assert TrailFollower().retrace(OPEN) is None                                  # no trail: nowhere to go
 
 
-def _pinned_follower_detouring():
-    """A worker pinned by a wall 0.1 m ahead, its parent 2 m away beyond it, until it sets
-    off round the wall: its agent, VM, devices and when the detour began."""
-    from buzzpy.behaviours.agent import DETOUR_AFTER_ROUNDS, MissionAgent, MissionConfig
+def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
+    """Parents are heard through walls, so a chain's first crumb may lie beyond a building
+    (Boston_0 with 10 guides: the chain's first worker pressed against it, and the chain
+    never left). Backed off twice without passing a crumb, the follower steers bug-style
+    toward the crumb for 5 s, then follows the trail again, judging its progress afresh."""
+    from buzzpy.behaviours.agent import DETOUR_AFTER_ROUNDS, DETOUR_S, MissionAgent, MissionConfig
+    from buzzpy.behaviours.sgba import wrap
     from buzzpy.vm.api import VM
     from tests.unit.test_host_contract import worker_devices   # a wall 0.1 m ahead on its proximity ring
 
@@ -134,62 +120,62 @@ def _pinned_follower_detouring():
             started = clock.t
         clock.t += clock.dt_s
     assert started is not None and pinned_s - 1.5 <= started <= pinned_s + 0.2
-    return agent, vm, devices, started
-
-
-def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
-    """Parents are heard through walls, so a chain's first crumb may lie beyond a building
-    (Boston_0 with 10 guides: the chain's first worker pressed against it, and the chain
-    never left). Backed off four times without reaching a crumb, the follower steers
-    bug-style toward the crumb until it is nearer it; then it follows the trail again,
-    judging its progress afresh."""
-    from buzzpy.behaviours.agent import DETOUR_GAIN_M, DETOUR_S
-    from buzzpy.behaviours.sgba import wrap
-
-    agent, vm, devices, started = _pinned_follower_detouring()
-    crumb_distance, crumb_bearing = agent.trail.chased()
+    _, crumb_bearing = agent.trail.chased()
     assert math.isclose(agent.follower.wanted, wrap(devices.compass.yaw + crumb_bearing))
-    # a maze wall 4 m long, the crumb 0.6 m beyond it: 5 s along the wall were not enough
-    devices.clock.t = started + 4 * DETOUR_S
-    agent._along_trail(vm, 2.0, 0.4, 0.7, None)
-    assert agent.detour_until > devices.clock.t
-    # round the wall's end: nearer the crumb, so back on the trail, from scratch
-    agent.trail.odometry.x += (DETOUR_GAIN_M + 0.05) * math.cos(crumb_bearing)
-    agent.trail.odometry.y += (DETOUR_GAIN_M + 0.05) * math.sin(crumb_bearing)
+    clock.t = started + DETOUR_S + 0.05         # the detour is over: the trail again, from scratch
     agent._along_trail(vm, 2.0, 0.4, 0.7, None)
     assert agent.detour_until == -math.inf and agent.trail.stuck_rounds == 0
 
 
-def test_a_detour_that_gets_no_nearer_ends_in_time():
-    from buzzpy.behaviours.agent import DETOUR_MAX_S
-
-    agent, vm, devices, started = _pinned_follower_detouring()
-    devices.clock.t = started + DETOUR_MAX_S + 0.05
-    agent._along_trail(vm, 2.0, 0.4, 0.7, None)
-    assert agent.detour_until == -math.inf and agent.trail.stuck_rounds == 0
-
-
-def test_out_of_hearing_a_pinned_follower_sets_off_round_the_wall():
-    """A turned chain's worker in the corner of a maze wall, its trail beyond the wall,
-    pressed into the corner for good once the guide it followed was out of hearing (60 m
-    maze, seed 1): retracing the trail goes round too."""
+def _lost_follower_detouring():
+    """A worker out of its parent's hearing, pinned by a wall 0.1 m ahead with the trail's
+    last crumb 2 m away beyond it, once it has set off round the wall: its agent, VM and
+    devices."""
     from buzzpy.behaviours.agent import DETOUR_AFTER_ROUNDS, MissionAgent, MissionConfig
-    from buzzpy.behaviours.sgba import wrap
     from buzzpy.vm.api import VM
-    from tests.unit.test_host_contract import worker_devices
+    from tests.unit.test_host_contract import worker_devices   # a wall 0.1 m ahead on its proximity ring
 
     devices = worker_devices()
     agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
     vm = VM()
-    agent.trail.observe(7, 2.0, 0.4)           # the parent's last place, beyond the wall
+    agent.trail.observe(7, 2.0, 0.4)           # where the parent was last heard, beyond the wall
     clock = devices.clock
     pinned_s = DETOUR_AFTER_ROUNDS * (agent.trail.params.stuck_steps + 1 + agent.trail.params.backoff_steps) * clock.dt_s
     while clock.t < pinned_s + 1.0 and agent.detour_until == -math.inf:
         agent._retrace(vm, [None])
         clock.t += clock.dt_s
     assert agent.detour_until > clock.t
-    agent._retrace(vm, [None])                 # steering round, toward the crumb
-    assert math.isclose(agent.follower.wanted, wrap(devices.compass.yaw + agent.trail.chased()[1]))
+    return agent, vm, devices
+
+
+def test_out_of_hearing_a_pinned_follower_goes_round_until_it_is_nearer_its_crumb():
+    """60 m maze, seed 1: three workers on the far side of a thin wall 4 m long from the guide
+    leading them pressed into its corner for good once the guide was out of hearing, their
+    trail 0.6 m beyond the wall; going round for 5 s at a time never got them round it."""
+    from buzzpy.behaviours.agent import DETOUR_GAIN_M, DETOUR_S
+    from buzzpy.behaviours.sgba import wrap
+
+    agent, vm, devices = _lost_follower_detouring()
+    devices.clock.t += 4 * DETOUR_S            # along the wall, and no nearer the crumb yet
+    agent._retrace(vm, [None])
+    crumb_distance, crumb_bearing = agent.trail.chased()
+    assert agent.detour_until > devices.clock.t
+    assert math.isclose(agent.follower.wanted, wrap(devices.compass.yaw + crumb_bearing))
+    agent.trail.odometry.x += (DETOUR_GAIN_M + 0.05) * math.cos(crumb_bearing)   # round the wall's end
+    agent.trail.odometry.y += (DETOUR_GAIN_M + 0.05) * math.sin(crumb_bearing)
+    agent._retrace(vm, [None])
+    assert agent.detour_until == -math.inf and agent.trail.stuck_rounds == 0     # the trail again
+    assert not agent.follower.reverse_next
+
+
+def test_a_lost_followers_detour_that_gets_no_nearer_ends_and_the_next_goes_the_other_way():
+    from buzzpy.behaviours.agent import DETOUR_MAX_S
+
+    agent, vm, devices = _lost_follower_detouring()
+    devices.clock.t += DETOUR_MAX_S + 0.05
+    agent._retrace(vm, [None])
+    assert agent.detour_until == -math.inf
+    assert agent.follower.reverse_next           # the next wall it follows, it keeps on its other side
 
 
 def test_a_follower_held_up_by_a_robot_waits_instead_of_going_round():
