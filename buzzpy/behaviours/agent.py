@@ -301,9 +301,10 @@ class MissionAgent:
         A follower ``lost`` (out of its parent's hearing, retracing the trail) goes round
         until ``DETOUR_GAIN_M`` nearer the crumb, ``DETOUR_MAX_S`` at most, then the other
         way round the next time: on a 60 m maze (seed 1) three workers on the far side of a
-        thin wall 4 m long from their guide pressed into its corner for the rest of the
-        mission, their trail 0.6 m beyond it. (Detours of up to 60 s also while the parent
-        is heard took a 30 m maze chain's worker 8 m astray, the chain behind it with it.)"""
+        thin wall from their guide, its end 4 m away, pressed into a corner of it for the rest
+        of the mission, their trail 0.6 m beyond it. (Detours of up to 60 s also while the
+        parent is heard took a 30 m maze chain's worker up to 8 m astray, and the chain
+        behind it with it.)"""
         trail, now = self.trail, self.devices.clock.now()
         detouring = now < self.detour_until
         # where the crumb lies before the trail's step; only looked up when it can matter (a

@@ -149,9 +149,10 @@ def _lost_follower_detouring():
 
 
 def test_out_of_hearing_a_pinned_follower_goes_round_until_it_is_nearer_its_crumb():
-    """60 m maze, seed 1: three workers on the far side of a thin wall 4 m long from the guide
-    leading them pressed into its corner for good once the guide was out of hearing, their
-    trail 0.6 m beyond the wall; going round for 5 s at a time never got them round it."""
+    """60 m maze, seed 1: three workers on the far side of a thin wall from the guide leading
+    them, its end 4 m away, pressed into a corner of it for good once the guide was out of
+    hearing, their trail 0.6 m beyond the wall; going round for 5 s at a time never got them
+    round it."""
     from buzzpy.behaviours.agent import DETOUR_GAIN_M, DETOUR_S
     from buzzpy.behaviours.sgba import wrap
 
