@@ -105,8 +105,7 @@ class MissionAgent:
         self.trail = TrailFollower()          # following a parent along its way (chains)
         self.approach: list | None = None      # [best distance, when, bug mode until]
         self.detour_until = -math.inf           # following: going round what stands between it and the trail ...
-        self.detour_from = math.inf             # ... which began this far from the crumb it chased,
-        self.detour_patient = False             # ... out of the parent's hearing (until nearer it)
+        self.detour_from = -math.inf            # ... lost: until nearer the crumb than this (-inf: for its time)
         self.forgotten = False                 # between rounds: the last source's readings are ignored
         self.best_reading: tuple[float, float, float] | None = None   # (intensity, x, y)
         self.ranges_to_source: list[tuple[float, float, float]] = []  # (x, y, distance)
@@ -310,19 +309,18 @@ class MissionAgent:
         # where the crumb lies before the trail's step; only looked up when it can matter (a
         # step adds at most one backing-off)
         crumb = trail.chased() if detouring or trail.stuck_rounds >= DETOUR_AFTER_ROUNDS - 1 else None
-        if detouring and crumb is not None:
-            if not (self.detour_patient and crumb[0] < self.detour_from - DETOUR_GAIN_M):
-                return self._steer_round(crumb[1])
+        if detouring and crumb is not None and crumb[0] >= self.detour_from - DETOUR_GAIN_M:
+            return self._steer_round(crumb[1])
         if self.detour_until > -math.inf:
-            if self.detour_patient and now >= self.detour_until:
-                self.follower.reverse_next = True       # no nearer that way: the other, next time
-            self.detour_until, self.detour_from, self.detour_patient = -math.inf, math.inf, False
+            if self.detour_from > -math.inf and now >= self.detour_until:
+                self.follower.reverse_next = True       # lost, and no nearer that way: the other, next time
+            self.detour_until, self.detour_from = -math.inf, -math.inf
             trail.restart_progress()
         command = trail_command()
         if (trail.stuck_rounds >= DETOUR_AFTER_ROUNDS and crumb is not None and parent_m > DETOUR_PARENT_M
                 and not self._robot_toward(vm, crumb[1])):
             self.detour_until = now + (DETOUR_MAX_S if lost else DETOUR_S)
-            self.detour_from, self.detour_patient = crumb[0], lost
+            self.detour_from = crumb[0] if lost else -math.inf
             self.follower.state = FORWARD
         return command
 

@@ -98,13 +98,11 @@ def test_out_of_its_parents_hearing_a_follower_retraces_the_trail_to_its_end():
     assert TrailFollower().retrace(OPEN) is None                                  # no trail: nowhere to go
 
 
-def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
-    """Parents are heard through walls, so a chain's first crumb may lie beyond a building
-    (Boston_0 with 10 guides: the chain's first worker pressed against it, and the chain
-    never left). Backed off twice without passing a crumb, the follower steers bug-style
-    toward the crumb for 5 s, then follows the trail again, judging its progress afresh."""
-    from buzzpy.behaviours.agent import DETOUR_AFTER_ROUNDS, DETOUR_S, MissionAgent, MissionConfig
-    from buzzpy.behaviours.sgba import wrap
+def _worker_pinned_by_a_wall():
+    """A worker whose parent was last heard 2 m away beyond a wall 0.1 m ahead of it, and
+    nothing else round it: its agent, VM, devices, and how long it is pinned before it sets
+    off round the wall."""
+    from buzzpy.behaviours.agent import DETOUR_AFTER_ROUNDS, MissionAgent, MissionConfig
     from buzzpy.vm.api import VM
     from tests.unit.test_host_contract import worker_devices   # a wall 0.1 m ahead on its proximity ring
 
@@ -112,8 +110,21 @@ def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
     agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
     vm = VM()                                  # no neighbour in the way: what holds it is a wall
     agent.trail.observe(7, 2.0, 0.4)           # the parent, 2 m away beyond the wall
+    params = agent.trail.params
+    pinned_s = DETOUR_AFTER_ROUNDS * (params.stuck_steps + 1 + params.backoff_steps) * devices.clock.dt_s
+    return agent, vm, devices, pinned_s
+
+
+def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
+    """Parents are heard through walls, so a chain's first crumb may lie beyond a building
+    (Boston_0 with 10 guides: the chain's first worker pressed against it, and the chain
+    never left). Backed off twice without passing a crumb, the follower steers bug-style
+    toward the crumb for 5 s, then follows the trail again, judging its progress afresh."""
+    from buzzpy.behaviours.agent import DETOUR_S
+    from buzzpy.behaviours.sgba import wrap
+
+    agent, vm, devices, pinned_s = _worker_pinned_by_a_wall()
     clock, started = devices.clock, None
-    pinned_s = DETOUR_AFTER_ROUNDS * (agent.trail.params.stuck_steps + 1 + agent.trail.params.backoff_steps) * clock.dt_s
     while clock.t < pinned_s + 1.0:            # pinned: the robot does not move
         agent._along_trail(vm, 2.0, 0.4, 0.7, None)
         if started is None and agent.detour_until > clock.t:
@@ -128,19 +139,10 @@ def test_a_follower_no_nearer_its_crumb_goes_round_what_is_in_the_way():
 
 
 def _lost_follower_detouring():
-    """A worker out of its parent's hearing, pinned by a wall 0.1 m ahead with the trail's
-    last crumb 2 m away beyond it, once it has set off round the wall: its agent, VM and
-    devices."""
-    from buzzpy.behaviours.agent import DETOUR_AFTER_ROUNDS, MissionAgent, MissionConfig
-    from buzzpy.vm.api import VM
-    from tests.unit.test_host_contract import worker_devices   # a wall 0.1 m ahead on its proximity ring
-
-    devices = worker_devices()
-    agent = MissionAgent(MissionConfig(role="worker", rid=3, n_guides=1, n_workers=4), devices)
-    vm = VM()
-    agent.trail.observe(7, 2.0, 0.4)           # where the parent was last heard, beyond the wall
+    """The pinned worker out of its parent's hearing (retracing the trail), once it has set
+    off round the wall: its agent, VM and devices."""
+    agent, vm, devices, pinned_s = _worker_pinned_by_a_wall()
     clock = devices.clock
-    pinned_s = DETOUR_AFTER_ROUNDS * (agent.trail.params.stuck_steps + 1 + agent.trail.params.backoff_steps) * clock.dt_s
     while clock.t < pinned_s + 1.0 and agent.detour_until == -math.inf:
         agent._retrace(vm, [None])
         clock.t += clock.dt_s
