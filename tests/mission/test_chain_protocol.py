@@ -291,6 +291,33 @@ def test_the_part_of_a_chain_left_out_of_hearing_turns_round_behind_its_guide():
     assert all(g[w]["reversed_at"] < 0 for w in ahead)
 
 
+def test_a_member_waiting_for_the_robot_behind_it_follows_its_parent_once_left():
+    """A member waits for the robot behind it while its parent waits too; but a parent whose
+    wait timed out moves on, and the member waiting on lost it round a building (a street map,
+    6 guides: it was pinned for good heading for the robot ahead through the building). Once
+    the parent is LEFT_CM off, the member follows it; nearer, it goes on waiting."""
+    far: set[int] = set()
+    followed: list[int] = []
+    harness, g = moving_chain_of_two_guides(lambda robot, down: {
+        "follow": lambda rid, stop, speed=None: (followed.append(robot.rid), 400.0 if robot.rid in far else 60.0)[1]})
+    workers = [w for w in g if w >= 2]
+    by_slot = {g[w]["slot"]: w for w in workers}
+    member, behind, ahead = by_slot[5], by_slot[6], by_slot[4]
+    far.add(behind)                                          # the robot behind fell back
+    harness.run(20)
+    assert g[member]["waiting"] == 1
+    followed.clear()
+    harness.run(50)
+    assert g[member]["waiting"] == 1 and member not in followed   # parent near: it waits, still
+    x, y = harness.medium.topology.positions[member]
+    left_m = g[member]["LEFT_CM"] / 100.0
+    harness.medium.topology.positions[ahead] = (x + left_m + 1.0, y)   # the parent moved on
+    harness.run(20)
+    assert harness.errors == []
+    assert g[member]["waiting"] == 0 and member in followed
+    assert g[member]["parent"] == ahead                     # the same chain, the same parent
+
+
 def test_a_member_whose_parent_turned_round_without_it_turns_round_too():
     """In a maze, the part of a chain behind a break turned round while one worker was out of
     hearing of the relay: its parent now followed it, it still followed its parent, and the
