@@ -296,10 +296,16 @@ def test_a_member_waiting_for_the_robot_behind_it_follows_its_parent_once_left()
     wait timed out moves on, and the member waiting on lost it round a building (a street map,
     6 guides: it was pinned for good heading for the robot ahead through the building). Once
     the parent is LEFT_CM off, the member follows it; nearer, it goes on waiting."""
-    far: set[int] = set()
-    followed: list[int] = []
-    harness, g = moving_chain_of_two_guides(lambda robot, down: {
-        "follow": lambda rid, stop, speed=None: (followed.append(robot.rid), 400.0 if robot.rid in far else 60.0)[1]})
+    far: set[int] = set()           # followers that report being too far from their parent
+    followed: list[int] = []        # who called follow(), step by step
+
+    def follow_for(robot):
+        def follow(rid, stop, speed=None):
+            followed.append(robot.rid)
+            return 400.0 if robot.rid in far else 60.0
+        return follow
+
+    harness, g = moving_chain_of_two_guides(lambda robot, down: {"follow": follow_for(robot)})
     workers = [w for w in g if w >= 2]
     by_slot = {g[w]["slot"]: w for w in workers}
     member, behind, ahead = by_slot[5], by_slot[6], by_slot[4]
