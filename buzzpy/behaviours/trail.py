@@ -28,6 +28,14 @@ class TrailParams:
     speed_mps: float = 0.4
     stuck_steps: int = 30          # no closer to the crumb in this many steps: stuck ...
     backoff_steps: int = 10        # ... so reverse, turning, for this many
+    # In clear view, crumbs this close to the straight line to a later crumb are skipped.
+    # Under the robot's radius (0.07 m), so that a trail bending round a wall end the range
+    # sensors' rays missed is kept: a straight line that would graze the wall end leaves the
+    # crumbs round it more than this far off. The simulator's range and bearing carry no
+    # noise by default; with noisy readings (hardware) this must stay above the noise, or
+    # no cut is ever made and the follower keeps to every wiggle of its parent's path.
+    straight_m: float = 0.1
+    max_cut_crumbs: int = 40       # how far along the trail a cut looks (bounds the work a step)
 
 
 @dataclass
@@ -82,8 +90,7 @@ class TrailFollower:
             return 0.0, 0.0
         o, p = self.odometry, self.params
         if self._in_clear_view(distance_m, bearing, r):
-            while len(self.crumbs) > 1:          # nothing in between: the trail can be skipped
-                self.crumbs.popleft()
+            self._cut_straight_stretch()
         # passed crumbs, and crumbs the robot is nearer to a later one than to them, are done
         while len(self.crumbs) > 1:
             d0 = math.dist((o.x, o.y), self.crumbs[0])
@@ -139,9 +146,30 @@ class TrailFollower:
         left, _ = self.odometry.to_local(*self.crumbs[-1])
         return None if left < self.params.reached_m else left
 
+    def _cut_straight_stretch(self) -> None:
+        """Skip the crumbs up to the furthest one the robot can drive to in a straight line
+        along the trail. The range sensors look along a few rays only, so "nothing seen" does
+        not mean "nothing there": a thin wall's end between two rays is invisible, and the
+        parent went round it. Where the parent drove straight, the crumbs lie on the line and
+        all of them can go; where it bent round something, the bend stays."""
+        c, here, tol = self.crumbs, (self.odometry.x, self.odometry.y), self.params.straight_m
+        for k in range(min(len(c) - 1, self.params.max_cut_crumbs), 0, -1):
+            if all(_off_segment(c[i], here, c[k]) <= tol for i in range(k)):
+                for _ in range(k):
+                    c.popleft()
+                return
+
     @staticmethod
     def _in_clear_view(distance_m: float, bearing: float, r: Ranges) -> bool:
         """The parent is close, nearly straight ahead, and the range sensors see nothing nearer."""
         if distance_m > 2.0 or abs(bearing) > math.radians(25):
             return False
         return min(r.front, r.front_left if bearing > 0 else r.front_right) > distance_m - 0.1
+
+
+def _off_segment(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+    """How far point p is from the segment a-b."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2))
+    return math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy)

@@ -1,6 +1,8 @@
 """Chain following: a follower keeps to its parent's path round a corner instead of cutting it."""
 import math
 
+import pytest
+
 from buzzpy.behaviours.sgba import FAR, Ranges
 from buzzpy.behaviours.trail import Odometry, TrailFollower
 
@@ -37,8 +39,11 @@ def run_follower(seconds: float, ranges: Ranges = HEMMED, stop_m: float = 0.7):
     return trace, (x, y)
 
 
-def test_follower_goes_round_the_corner_the_parent_turned():
-    trace, end = run_follower(30.0)
+@pytest.mark.parametrize("ranges", [HEMMED, OPEN], ids=["walls-seen", "wall-end-missed"])
+def test_follower_goes_round_the_corner_the_parent_turned(ranges):
+    # OPEN: the range sensors see nothing, as when a thin wall's end lies between two of
+    # their rays; the bend in the trail alone must keep the follower off the corner
+    trace, end = run_follower(30.0, ranges)
     # the corner is at (3, 0): the follower passes near it instead of cutting across
     assert min(math.hypot(tx - 3.0, ty) for tx, ty in trace) < 0.35
     assert all(not (1.0 < tx < 2.6 and 0.5 < ty) for tx, ty in trace)    # never inside the bend
@@ -46,9 +51,13 @@ def test_follower_goes_round_the_corner_the_parent_turned():
     assert 0.5 < math.hypot(end[0] - 3.0, end[1] - 3.0) < 1.1
 
 
-def test_in_clear_view_the_follower_heads_straight_for_its_parent():
-    trace, _ = run_follower(30.0, ranges=OPEN)
-    assert min(math.hypot(tx - 3.0, ty) for tx, ty in trace) > 0.35      # nothing in the way: it cuts the bend
+def test_in_clear_view_a_straight_trail_is_cut_to_its_end():
+    for ranges, crumbs_left in ((OPEN, 1), (HEMMED, 8)):   # HEMMED: something in the way
+        follower = TrailFollower()
+        for k in range(8):                   # the parent, 1.7 m ahead, drove on 0.2 m a step
+            follower.observe(7, 0.3 + 0.2 * k, 0.0)
+        follower.step(1.7, ranges, 0.7, 0.0)
+        assert len(follower.crumbs) == crumbs_left
 
 
 def test_a_new_parent_starts_a_new_trail_and_odometry_is_in_the_robots_frame():
