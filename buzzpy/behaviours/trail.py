@@ -90,7 +90,7 @@ class TrailFollower:
             return 0.0, 0.0
         o, p = self.odometry, self.params
         if self._in_clear_view(distance_m, bearing, r):
-            self._cut_straight_stretch()
+            self._cut_trail(distance_m)
         # passed crumbs, and crumbs the robot is nearer to a later one than to them, are done
         while len(self.crumbs) > 1:
             d0 = math.dist((o.x, o.y), self.crumbs[0])
@@ -146,13 +146,24 @@ class TrailFollower:
         left, _ = self.odometry.to_local(*self.crumbs[-1])
         return None if left < self.params.reached_m else left
 
-    def _cut_straight_stretch(self) -> None:
-        """Skip the crumbs up to the furthest one the robot can drive to in a straight line
-        along the trail. The range sensors look along a few rays only, so "nothing seen" does
-        not mean "nothing there": a thin wall's end between two rays is invisible, and the
-        parent went round it. Where the parent drove straight, the crumbs lie on the line and
-        all of them can go; where it bent round something, the bend stays."""
-        c, here, tol = self.crumbs, (self.odometry.x, self.odometry.y), self.params.straight_m
+    def _cut_trail(self, parent_m: float) -> None:
+        """Skip what of the trail a robot with its parent in clear view need not drive.
+
+        The range sensors look along a few rays only, so "nothing seen" does not mean
+        "nothing there": a thin wall's end between two rays is invisible, and the parent
+        went round it. So only the crumbs up to the furthest one the robot can reach in a
+        straight line along the trail are skipped: where the parent drove straight all of
+        them go, where it bent round something the bend stays. But a crumb farther off than
+        the parent itself marks a loop (the parent wove through a crowd, or came back):
+        there the whole trail goes, and the robot heads for the parent."""
+        c, here = self.crumbs, (self.odometry.x, self.odometry.y)
+        if not c:
+            return
+        if math.dist(here, c[0]) > parent_m:
+            while len(c) > 1:
+                c.popleft()
+            return
+        tol = self.params.straight_m
         for k in range(min(len(c) - 1, self.params.max_cut_crumbs), 0, -1):
             if all(_off_segment(c[i], here, c[k]) <= tol for i in range(k)):
                 for _ in range(k):

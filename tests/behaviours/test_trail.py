@@ -60,6 +60,16 @@ def test_in_clear_view_a_straight_trail_is_cut_to_its_end():
         assert len(follower.crumbs) == crumbs_left
 
 
+def test_in_clear_view_a_trail_that_loops_away_is_dropped_for_the_parent():
+    # the parent wove 3 m away and back (round parked robots, say) and is now 0.9 m ahead,
+    # the trail's first crumb 3 m off: the follower heads for the parent, not the loop
+    follower = TrailFollower()
+    for x, y in ((3.0, 0.0), (3.0, 1.0), (2.0, 1.0), (1.0, 0.5), (0.9, 0.0)):
+        follower.observe(7, math.hypot(x, y), math.atan2(y, x))
+    follower.step(0.9, OPEN, 0.7, 0.0)
+    assert list(follower.crumbs) == [(0.9, 0.0)]
+
+
 def test_a_new_parent_starts_a_new_trail_and_odometry_is_in_the_robots_frame():
     f = TrailFollower()
     f.observe(1, 2.0, 0.0)
