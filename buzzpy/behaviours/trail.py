@@ -29,9 +29,10 @@ class TrailParams:
     stuck_steps: int = 30          # no closer to the crumb in this many steps: stuck ...
     backoff_steps: int = 10        # ... so reverse, turning, for this many
     # In clear view, crumbs this close to the straight line to a later crumb are skipped.
-    # Under the robot's radius (0.07 m), so that a trail bending round a wall end the range
-    # sensors' rays missed is kept: a straight line that would graze the wall end leaves the
-    # crumbs round it more than this far off. The simulator's range and bearing carry no
+    # About the robot's radius (0.07 m): the crumbs round a wall end are the parent's centre,
+    # which passed the end a radius off or more, so a straight line on which the follower
+    # would strike the end lies farther than that from some of them, and the bend is kept
+    # (measured on the 30 m series, bench/RESULTS.md). The simulator's range and bearing carry no
     # noise by default; with noisy readings (hardware) this must stay above the noise, or
     # no cut is ever made and the follower keeps to every wiggle of its parent's path.
     straight_m: float = 0.1
