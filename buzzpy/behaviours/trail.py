@@ -148,7 +148,12 @@ class TrailFollower:
         return None if left < self.params.reached_m else left
 
     def _cut_trail(self, parent_m: float) -> None:
-        """Skip what of the trail a robot with its parent in clear view need not drive.
+        """Skip what of the trail a robot with its parent in clear view need not drive."""
+        for _ in range(self._skippable(parent_m)):
+            self.crumbs.popleft()
+
+    def _skippable(self, parent_m: float) -> int:
+        """How many leading crumbs a robot with its parent in clear view can skip.
 
         The range sensors look along a few rays only, so "nothing seen" does not mean
         "nothing there": a thin wall's end between two rays is invisible, and the parent
@@ -158,18 +163,15 @@ class TrailFollower:
         the parent itself marks a loop (the parent wove through a crowd, or came back):
         there the whole trail goes, and the robot heads for the parent."""
         c, here = self.crumbs, (self.odometry.x, self.odometry.y)
-        if not c:
-            return
+        if len(c) < 2:
+            return 0
         if math.dist(here, c[0]) > parent_m:
-            while len(c) > 1:
-                c.popleft()
-            return
+            return len(c) - 1
         tol = self.params.straight_m
         for k in range(min(len(c) - 1, self.params.max_cut_crumbs), 0, -1):
             if all(_off_segment(c[i], here, c[k]) <= tol for i in range(k)):
-                for _ in range(k):
-                    c.popleft()
-                return
+                return k
+        return 0
 
     @staticmethod
     def _in_clear_view(distance_m: float, bearing: float, r: Ranges) -> bool:
