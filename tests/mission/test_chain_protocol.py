@@ -30,7 +30,7 @@ class Stand_ins:
         guide = robot.rid == 0
         vm.set_global("robot_type", "guide" if guide else "worker")
         vm.set_global("n_guides", 1)
-        vm.set_global("radiation", {"detected": 1 if guide else 0, "intensity": 0.9})
+        vm.set_global("radiation", {"detected": 1, "intensity": 0.9})   # free workers ignore it; members close up on it
         vm.set_global("pose", {"position": {"x": 1.0, "y": 2.0}, "orientation": {"yaw": 0.0}})
         natives = {
             "hold": _hold,
@@ -551,3 +551,77 @@ def test_a_worker_whose_seeking_stalls_explores_deaf_to_the_source_for_a_while()
     assert vm.get_global("state") == "explore"       # deaf to the source it still senses
     harness.run(20)
     assert vm.get_global("state") == "seek"
+
+
+def chain_with_a_lost_worker(lost: int, needed: int = 3):
+    """Guide 0 and workers 1..needed in a chain that reaches the target at once, except
+    worker ``lost``, which falls out of everyone's hearing once the chain moves (call the
+    returned ``rejoin`` to bring it back in range) and never senses the source."""
+    stand_ins = Stand_ins()
+    stand_ins.go_to_calls = 29                          # the first go_to arrives
+
+    def setup(robot):
+        stand_ins.for_robot(robot)
+        robot.vm.set_global("workers_needed", needed)
+        if robot.rid == lost:
+            robot.vm.set_global("radiation", {"detected": 0, "intensity": 0.0})
+            robot.vm.register("follow", lambda rid, stop, speed=None: None if lost in h.deaf else 60.0)
+
+    h = None
+    h = graph_harness(compile_file(str(MISSION)), 1 + needed, "full", seed=3, setup=setup)
+    g = {rid: r.vm.globals for rid, r in h.robots.items()}
+    while g[0].get("state") != "lead":
+        h.step()
+    if lost in h.robots:
+        h.deaf.add(lost)
+        h.mute.add(lost)
+
+    def rejoin():
+        h.deaf.discard(lost)
+        h.mute.discard(lost)
+    return h, g, rejoin
+
+
+def test_a_worker_lost_to_its_chain_goes_home_and_is_free_again():
+    """In the 60 m mazes chains ended with workers waiting for good at the end of a silent
+    parent's trail. After the chain's repairs (the robot ahead, turning round) have had
+    their time, such a worker goes home by itself and is free to join a chain again."""
+    h, g, _ = chain_with_a_lost_worker(lost=3)
+    stray = int(g[3]["STRAY_STEPS"])
+    h.run(stray - 50)
+    assert h.errors == []
+    assert g[3]["state"] == "committed"                 # not before its time
+    h.run(int(g[3]["PARENT_TIMEOUT"]) + int(g[3]["LEADER_TIMEOUT"]) + 100)
+    assert g[3]["state"] == "free" and g[3]["parent"] == -1 and g[3]["chain_go"] == 0
+
+
+def test_a_leader_short_of_workers_at_the_target_fetches_the_ones_gone_home():
+    """The last round over with a worker missing, the leader tells the workers at the target
+    to stay, goes home, and leads the one that came home there to the target in a chain of
+    its own (a second trip, whose messages the first chain's stragglers do not take for theirs)."""
+    h, g, rejoin = chain_with_a_lost_worker(lost=3)
+    while g[0]["state"] != "fetch":
+        h.step()
+        assert h.step_count < 5000, "the leader never went to fetch the missing worker"
+    assert g[3]["state"] == "committed"                 # the leader left before the worker gave up
+    while g[3]["state"] != "free":
+        h.step()
+        assert h.step_count < 10000, "the lost worker never came home"
+    rejoin()                                             # home, within the leader's hearing
+    for _ in range(2000):
+        h.step()
+        if g[3]["state"] == "committed" and g[0]["state"] in ("lead", "done"):
+            break
+    assert h.errors == []
+    assert g[1]["state"] == "settled" and g[2]["state"] == "settled"   # stayed at the target
+    assert g[0]["trip"] == 1 and g[3]["trip"] == 1 and g[3]["parent"] == 0 and g[3]["slot"] == 1
+    h.run(100)
+    assert g[0]["chain_go"] == 1 and g[3]["chain_go"] == 1             # off to the target, a chain of one
+
+
+def test_a_leader_with_every_worker_at_the_target_stays():
+    h, g, _ = chain_with_a_lost_worker(lost=99)         # nobody lost
+    h.run(int(g[0]["LOCATE_STEPS"]) + int(g[0]["CLEANUP_STEPS"]) + int(g[0]["FETCH_WAIT"]) + 200)
+    assert h.errors == []
+    assert g[0]["state"] == "done" and g[0]["trip"] == 0
+    assert all(g[w]["state"] == "committed" for w in (1, 2, 3))
