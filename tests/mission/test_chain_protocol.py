@@ -553,74 +553,102 @@ def test_a_worker_whose_seeking_stalls_explores_deaf_to_the_source_for_a_while()
     assert vm.get_global("state") == "seek"
 
 
-def chain_with_a_lost_worker(lost: int, needed: int = 3):
-    """Guide 0 and workers 1..needed in a chain that reaches the target at once, except
-    worker ``lost``, which falls out of everyone's hearing once the chain moves (call the
-    returned ``rejoin`` to bring it back in range) and never senses the source."""
+def chain_with_a_lost_worker(lost_slot: int | None, needed: int = 3):
+    """Guide 0 and workers 1..needed in a chain that reaches the target at once, except the
+    worker in ``lost_slot``, which falls out of everyone's hearing once the chain moves (call
+    the returned ``rejoin`` to bring it back in range) and never senses the source. Returns
+    the harness, the robots' globals, that worker's id and ``rejoin``."""
     stand_ins = Stand_ins()
     stand_ins.go_to_calls = 29                          # the first go_to arrives
 
     def setup(robot):
         stand_ins.for_robot(robot)
         robot.vm.set_global("workers_needed", needed)
-        if robot.rid == lost:
-            robot.vm.set_global("radiation", {"detected": 0, "intensity": 0.0})
-            robot.vm.register("follow", lambda rid, stop, speed=None: None if lost in h.deaf else 60.0)
 
-    h = None
     h = graph_harness(compile_file(str(MISSION)), 1 + needed, "full", seed=3, setup=setup)
     g = {rid: r.vm.globals for rid, r in h.robots.items()}
     while g[0].get("state") != "lead":
         h.step()
-    if lost in h.robots:
+    lost = next((w for w in g if w and g[w]["slot"] == lost_slot), None)
+    if lost is not None:
+        vm = h.robots[lost].vm
+        vm.set_global("radiation", {"detected": 0, "intensity": 0.0})
+        vm.register("follow", lambda rid, stop, speed=None: None if lost in h.deaf else 60.0)
         h.deaf.add(lost)
         h.mute.add(lost)
 
     def rejoin():
         h.deaf.discard(lost)
         h.mute.discard(lost)
-    return h, g, rejoin
+    return h, g, lost, rejoin
 
 
 def test_a_worker_lost_to_its_chain_goes_home_and_is_free_again():
     """In the 60 m mazes chains ended with workers waiting for good at the end of a silent
     parent's trail. After the chain's repairs (the robot ahead, turning round) have had
     their time, such a worker goes home by itself and is free to join a chain again."""
-    h, g, _ = chain_with_a_lost_worker(lost=3)
-    stray = int(g[3]["STRAY_STEPS"])
+    h, g, lost, _ = chain_with_a_lost_worker(lost_slot=3)
+    stray = int(g[lost]["STRAY_STEPS"])
     h.run(stray - 50)
     assert h.errors == []
-    assert g[3]["state"] == "committed"                 # not before its time
-    h.run(int(g[3]["PARENT_TIMEOUT"]) + int(g[3]["LEADER_TIMEOUT"]) + 100)
-    assert g[3]["state"] == "free" and g[3]["parent"] == -1 and g[3]["chain_go"] == 0
+    assert g[lost]["state"] == "committed"              # not before its time
+    h.run(int(g[lost]["PARENT_TIMEOUT"]) + int(g[lost]["LEADER_TIMEOUT"]) + 100)
+    assert g[lost]["state"] == "free" and g[lost]["parent"] == -1 and g[lost]["chain_go"] == 0
+
+
+def test_the_robot_behind_a_worker_gone_home_lost_goes_home_too():
+    """A 30 m maze: the two workers of a turned part lost their guide; the first went home,
+    lost, and the one behind went on following it, 0.3 m behind, and the two stood 4.7 m
+    from home to the end. The lost worker tells the robot behind it, which goes home too."""
+    h, g, lost, rejoin = chain_with_a_lost_worker(lost_slot=2)
+    rejoin()
+    behind = next(w for w in g if w and g[w]["parent"] == lost)
+    links = h.medium.topology.links
+    for pair in (lost, behind):                          # the two hear each other only
+        for other in list(links[pair]):
+            if other not in (lost, behind):
+                links[pair].discard(other)
+                links[other].discard(pair)
+    silent = 50
+    h.robots[lost].vm.register("follow", lambda rid, stop, speed=None: None if rid == silent else 60.0)
+    for rid, parent in ((lost, silent), (behind, lost)):   # a turned part whose guide went on
+        vm = h.robots[rid].vm
+        vm.set_global("parent", parent)
+        vm.set_global("grand", -1)
+        vm.set_global("reversed_at", g[rid]["t"])
+        vm.set_global("parent_seen", g[rid]["t"])
+    h.run(int(g[lost]["STRAY_STEPS"]) + 100)
+    assert h.errors == []
+    assert g[lost]["state"] == "free"
+    assert g[behind]["state"] == "free" and g[behind]["slot"] == 0
 
 
 def test_a_leader_short_of_workers_at_the_target_fetches_the_ones_gone_home():
     """The last round over with a worker missing, the leader tells the workers at the target
     to stay, goes home, and leads the one that came home there to the target in a chain of
     its own (a second trip, whose messages the first chain's stragglers do not take for theirs)."""
-    h, g, rejoin = chain_with_a_lost_worker(lost=3)
+    h, g, lost, rejoin = chain_with_a_lost_worker(lost_slot=3)
     while g[0]["state"] != "fetch":
         h.step()
         assert h.step_count < 5000, "the leader never went to fetch the missing worker"
-    assert g[3]["state"] == "committed"                 # the leader left before the worker gave up
-    while g[3]["state"] != "free":
+    assert g[lost]["state"] == "committed"              # the leader left before the worker gave up
+    while g[lost]["state"] != "free":
         h.step()
         assert h.step_count < 10000, "the lost worker never came home"
     rejoin()                                             # home, within the leader's hearing
     for _ in range(2000):
         h.step()
-        if g[3]["state"] == "committed" and g[0]["state"] in ("lead", "done"):
+        if g[lost]["state"] == "committed" and g[0]["state"] in ("lead", "done"):
             break
     assert h.errors == []
-    assert g[1]["state"] == "settled" and g[2]["state"] == "settled"   # stayed at the target
-    assert g[0]["trip"] == 1 and g[3]["trip"] == 1 and g[3]["parent"] == 0 and g[3]["slot"] == 1
+    assert all(g[w]["state"] == "settled" for w in (1, 2, 3) if w != lost)   # stayed at the target
+    assert g[0]["trip"] == 1 and g[lost]["trip"] == 1 and g[lost]["parent"] == 0 and g[lost]["slot"] == 1
     h.run(100)
-    assert g[0]["chain_go"] == 1 and g[3]["chain_go"] == 1             # off to the target, a chain of one
+    assert g[0]["chain_go"] == 1 and g[lost]["chain_go"] == 1         # off to the target, a chain of one
 
 
 def test_a_leader_with_every_worker_at_the_target_stays():
-    h, g, _ = chain_with_a_lost_worker(lost=99)         # nobody lost
+    h, g, _, _ = chain_with_a_lost_worker(lost_slot=None)   # nobody lost
     h.run(int(g[0]["LOCATE_STEPS"]) + int(g[0]["CLEANUP_STEPS"]) + int(g[0]["FETCH_WAIT"]) + 200)
     assert h.errors == []
     assert g[0]["state"] == "done" and g[0]["trip"] == 0
