@@ -6,6 +6,7 @@ cost election of one worker after another, the chain's end, and the wait/move me
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from buzzpy.compiler.driver import compile_file
@@ -653,3 +654,29 @@ def test_a_leader_with_every_worker_at_the_target_stays():
     assert h.errors == []
     assert g[0]["state"] == "done" and g[0]["trip"] == 0
     assert all(g[w]["state"] == "committed" for w in (1, 2, 3))
+
+
+def test_a_fetching_leader_goes_back_for_a_follower_that_falls_behind():
+    """A worker that came home by the beacon (heard through walls) may stand behind a wall
+    from the fetching guide; waiting for it, the guide waited in vain and went on. Now the
+    leader of a fetch trip goes to where it hears the follower, by its own map."""
+    h, g, lost, rejoin = chain_with_a_lost_worker(lost_slot=3)
+    while g[lost]["state"] != "free":
+        h.step()
+        assert h.step_count < 10000, "the lost worker never came home"
+    rejoin()
+    h.robots[0].vm.register("go_to", lambda x, y, speed=None: 0)   # this trip is a long one
+    while not (g[lost]["state"] == "committed" and g[0]["state"] == "lead" and g[0]["chain_go"] == 1):
+        h.step()
+        assert h.step_count < 15000, "no fetch trip"
+    h.robots[lost].vm.register("follow", lambda rid, stop, speed=None: 400.0)   # it falls behind
+    x, y = h.medium.topology.positions[0]
+    h.medium.topology.positions[lost] = (x - 3.0, y + 2.0)
+    h.run(30)
+    assert h.errors == []
+    assert g[0]["state"] == "pickup"
+    distance_cm, azimuth = h.medium.geometry(0, lost)      # the stand-in pose: (1, 2), heading 0
+    assert abs(g[0]["pickup_x"] - (1.0 + distance_cm / 100 * math.cos(azimuth))) < 0.01
+    assert abs(g[0]["pickup_y"] - (2.0 + distance_cm / 100 * math.sin(azimuth))) < 0.01
+    h.run(int(g[0]["PICKUP_STEPS"]) + 10)                  # never near (the stand-ins do not move)
+    assert g[0]["state"] == "lead" and g[0]["waiting"] == 0   # it gives up for a while and leads on
