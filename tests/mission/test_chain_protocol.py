@@ -680,3 +680,21 @@ def test_a_fetching_leader_goes_back_for_a_follower_that_falls_behind():
     assert abs(g[0]["pickup_y"] - (2.0 + distance_cm / 100 * math.sin(azimuth))) < 0.01
     h.run(int(g[0]["PICKUP_STEPS"]) + 10)                  # never near (the stand-ins do not move)
     assert g[0]["state"] == "lead" and g[0]["waiting"] == 0   # it gives up for a while and leads on
+
+
+def test_a_worker_on_its_way_home_joins_a_fetching_guide_it_hears():
+    """In a 30 m maze a lost worker homing by the beacon went to and fro along a corridor 5 m
+    from home for good. A worker on its way home bids for a fetching guide's chain (only a
+    fetch trip's: the first chain forms from the workers at home) and the guide goes to it."""
+    h, g, lost, rejoin = chain_with_a_lost_worker(lost_slot=3)
+    h.robots[lost].vm.register("sgba_home", lambda: 0)      # it never gets home
+    while g[lost]["state"] != "homing":
+        h.step()
+        assert h.step_count < 10000, "the lost worker never left its chain"
+    rejoin()                                                 # in hearing of home
+    for _ in range(5000):
+        h.step()
+        if g[lost]["state"] == "committed":
+            break
+    assert h.errors == []
+    assert g[lost]["state"] == "committed" and g[lost]["trip"] == 1 and g[lost]["parent"] == 0
