@@ -392,8 +392,12 @@ class MissionAgent:
         return 0 if ex.exhausted else 1
 
     def _go_to(self, vm, args):
+        """``go_to(x, y[, speed[, in_sight]])``: with ``in_sight`` true, arriving within the
+        goal tolerance also needs no mapped wall in between (a robot heard through a thin maze
+        wall is reached on its own side)."""
         dest = (float(expect_number(args[1])), float(expect_number(args[2])))
-        return 1 if self._go(dest, speed_mps=_optional_speed(args)) else 0
+        in_sight = len(args) > 4 and args[4] not in (None, 0)
+        return 1 if self._go(dest, speed_mps=_optional_speed(args), tolerance_needs_sight=in_sight) else 0
 
     def _go_home(self, vm, args):
         c = self.config

@@ -273,3 +273,24 @@ def test_a_guide_making_way_round_a_wall_is_not_stalled():
         x, y = x + step * math.cos(heading), y + step * math.sin(heading)
         t += dt
     assert x > 3.2                            # round the wall's end, on the far side
+
+
+def test_go_to_in_sight_asks_for_no_mapped_wall_between_it_and_the_destination():
+    """The mission's pickup goes to a follower heard through a thin maze wall: ``go_to``'s
+    fourth argument makes arriving within the tolerance need sight of the spot too."""
+    from buzzpy.behaviours.agent import MissionAgent
+
+    class Recorder:
+        def __init__(self):
+            self.options = []
+
+        def _go(self, dest, **options):
+            self.options.append((dest, options))
+            return False
+
+    r = Recorder()
+    MissionAgent._go_to(r, None, [None, 3.0, 4.0])
+    MissionAgent._go_to(r, None, [None, 3.0, 4.0, 0.5, 1])
+    MissionAgent._go_to(r, None, [None, 3.0, 4.0, None, None])
+    assert [o["tolerance_needs_sight"] for _, o in r.options] == [False, True, False]
+    assert r.options[1] == ((3.0, 4.0), {"speed_mps": 0.5, "tolerance_needs_sight": True})

@@ -50,7 +50,7 @@ class Stand_ins:
         for name, fn in natives.items():
             vm.register(name, fn)
 
-    def go_to(self, x, y, speed):
+    def go_to(self, x, y, speed=None, in_sight=None):
         self.go_to_calls += 1
         return 1 if self.go_to_calls > 30 else 0
 
@@ -435,7 +435,7 @@ class Refining_stand_ins(Stand_ins):
         self.home_calls += 1
         return 1 if self.home_calls > 3 else 0
 
-    def go_to(self, x, y, speed):
+    def go_to(self, x, y, speed=None, in_sight=None):
         self.led_to.add((round(x, 3), round(y, 3)))
         return super().go_to(x, y, speed)
 
@@ -665,7 +665,7 @@ def test_a_fetching_leader_goes_back_for_a_follower_that_falls_behind():
         h.step()
         assert h.step_count < 10000, "the lost worker never came home"
     rejoin()
-    h.robots[0].vm.register("go_to", lambda x, y, speed=None: 0)   # this trip is a long one
+    h.robots[0].vm.register("go_to", lambda x, y, speed=None, in_sight=None: 0)   # this trip is a long one
     while not (g[lost]["state"] == "committed" and g[0]["state"] == "lead" and g[0]["chain_go"] == 1):
         h.step()
         assert h.step_count < 15000, "no fetch trip"
