@@ -599,7 +599,7 @@ def test_a_worker_lost_to_its_chain_goes_home_and_is_free_again():
 
 def test_the_robot_behind_a_worker_gone_home_lost_goes_home_too():
     """A 30 m maze: the two workers of a turned part lost their guide; the first went home,
-    lost, and the one behind went on following it, 0.3 m behind, and the two stood 4.7 m
+    lost, and the one behind went on following it, 0.3 m behind, and the two stood 4.8 m
     from home to the end. The lost worker tells the robot behind it, which goes home too."""
     h, g, lost, rejoin = chain_with_a_lost_worker(lost_slot=2)
     rejoin()
